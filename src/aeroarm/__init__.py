@@ -1,0 +1,3 @@
+"""aeroarm: constraint-aware whole-body QP control of underactuated aerial manipulators."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,150 @@
+"""Frames, units and conversions, in one place.
+
+World frame: ENU (z up), gravity ``-GRAVITY * E3``. Base frame: FLU at the quadrotor centre of mass;
+``R`` maps base to world. Generalised velocity (paper): ``nu = [pdot_B (world); omega_B (base); qdot]``.
+Quaternions are stored w-first (MuJoCo order) everywhere outside Pinocchio calls.
+All quantities SI (m, s, kg, N, rad).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+GRAVITY: float = 9.81
+"""Gravitational acceleration [m/s^2] (9.81 as the paper's MATLAB sensor models)."""
+
+E1 = np.array([1.0, 0.0, 0.0])
+E2 = np.array([0.0, 1.0, 0.0])
+E3 = np.array([0.0, 0.0, 1.0])
+
+Vector = NDArray[np.float64]
+Matrix = NDArray[np.float64]
+
+
+def skew(a: ArrayLike) -> Matrix:
+    """S(a) with S(a) b = a x b."""
+    x, y, z = np.asarray(a, dtype=float)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def vee(s: ArrayLike) -> Vector:
+    """Inverse of :func:`skew` (uses the skew part of ``s``)."""
+    m = np.asarray(s, dtype=float)
+    return 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
+
+
+def so3_exp(w: ArrayLike) -> Matrix:
+    """Rodrigues' formula Exp(w) = I + sin|w|/|w| S(w) + (1 - cos|w|)/|w|^2 S(w)^2."""
+    w = np.asarray(w, dtype=float)
+    theta = float(np.linalg.norm(w))
+    s = skew(w)
+    if theta < 1e-8:
+        return np.eye(3) + s + 0.5 * s @ s
+    return np.eye(3) + np.sin(theta) / theta * s + (1.0 - np.cos(theta)) / theta**2 * s @ s
+
+
+def so3_log(r: ArrayLike) -> Vector:
+    """Rotation vector w with Exp(w) = r (|w| <= pi)."""
+    r = np.asarray(r, dtype=float)
+    cos_t = np.clip(0.5 * (np.trace(r) - 1.0), -1.0, 1.0)
+    theta = float(np.arccos(cos_t))
+    if theta < 1e-8:
+        return vee(r)
+    if np.pi - theta < 1e-6:
+        # Near pi: axis from the symmetric part.
+        b = 0.5 * (r + np.eye(3))
+        axis = b[np.argmax(np.diag(b))]
+        axis = axis / np.linalg.norm(axis)
+        return theta * axis
+    return theta / (2.0 * np.sin(theta)) * np.array(
+        [r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]
+    )
+
+
+def quat_wxyz_to_matrix(q: ArrayLike) -> Matrix:
+    """Rotation matrix of a unit quaternion stored w-first (MuJoCo order)."""
+    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def matrix_to_quat_wxyz(r: ArrayLike) -> Vector:
+    """Unit quaternion (w-first, w >= 0) of a rotation matrix (Shepperd's method)."""
+    m = np.asarray(r, dtype=float)
+    tr = np.trace(m)
+    if tr > 0.0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = np.array([0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s])
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = np.array([(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s])
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        q = np.array([(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s])
+    else:
+        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        q = np.array([(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s])
+    q = q / np.linalg.norm(q)
+    return q if q[0] >= 0.0 else -q
+
+
+def quat_wxyz_to_xyzw(q: ArrayLike) -> Vector:
+    """MuJoCo (w-first) to Pinocchio (x-y-z-w) quaternion order."""
+    q = np.asarray(q, dtype=float)
+    return np.array([q[1], q[2], q[3], q[0]])
+
+
+def rpy_to_matrix(rpy: ArrayLike) -> Matrix:
+    """URDF roll-pitch-yaw (fixed axes x, y, z): R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = np.asarray(rpy, dtype=float)
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def yaw_of(r: ArrayLike) -> float:
+    """Yaw angle [rad] of a base-to-world rotation (ZYX convention), in (-pi, pi]."""
+    m = np.asarray(r, dtype=float)
+    return float(np.arctan2(m[1, 0], m[0, 0]))
+
+
+def rot_z(angle: float) -> Matrix:
+    """Rotation about world z by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def wrap_angle(a: ArrayLike) -> NDArray[np.float64]:
+    """Wrap angles [rad] to (-pi, pi]."""
+    a = np.asarray(a, dtype=float)
+    w = np.mod(a + np.pi, 2.0 * np.pi) - np.pi
+    return np.where(w == -np.pi, np.pi, w)
+
+
+def velocity_transform(r: ArrayLike, n_joints: int) -> Matrix:
+    """T = blkdiag(R, I3, I_n) with nu = T v_pin (METHODS.md §5.3).
+
+    Pinocchio's free-flyer velocity is v_pin = [R^T pdot (base); omega_B (base); qdot]; the paper's is
+    nu = [pdot (world); omega_B (base); qdot].
+    """
+    t = np.eye(6 + n_joints)
+    t[0:3, 0:3] = np.asarray(r, dtype=float)
+    return t
+
+
+def velocity_transform_rate(r: ArrayLike, omega_body: ArrayLike, n_joints: int) -> Matrix:
+    """Tdot = blkdiag(R S(omega_B), 0, 0) (METHODS.md §5.3)."""
+    td = np.zeros((6 + n_joints, 6 + n_joints))
+    td[0:3, 0:3] = np.asarray(r, dtype=float) @ skew(omega_body)
+    return td
