@@ -1,0 +1,1 @@
+"""Whole-body control: outer-loop tasks, QP limits, inverse dynamics and allocation."""
