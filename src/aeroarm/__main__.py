@@ -1,0 +1,5 @@
+import sys
+
+from aeroarm.cli import main
+
+sys.exit(main())

@@ -1,0 +1,207 @@
+"""The MuJoCo plant: the "true" robot the simulation integrates, built from a :class:`RobotDescription`.
+
+Free joint at the base link frame (the quadrotor CoM). MuJoCo's free-joint velocity is
+[pdot_B (world); omega_B (body)], the paper's nu, so no conversion is needed. One thrust actuator per rotor
+(force along the rotor's z axis plus its reaction torque -s_i c F_i about z, optional first-order lag), one
+torque motor per joint limited to the URDF effort, joint range stops and plant-only viscous damping. Contacts
+are disabled (free flight). Step 1 ms with RK4 (justified by tests/test_plant.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from aeroarm.conventions import GRAVITY, Matrix, Vector, matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from aeroarm.robot.description import RobotDescription
+from aeroarm.state import RobotState
+
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+}
+EE_SITE = "end_effector"
+
+
+@dataclass(frozen=True)
+class PlantState:
+    """Ground truth: the robot state plus the end-effector pose (world) and simulation time [s]."""
+
+    time: float
+    robot: RobotState
+    ee_position: Vector
+    ee_rotation: Matrix
+
+    @property
+    def ee_position_base(self) -> Vector:
+        """p_E^B = R^T (p_E - p_B) [m], base frame."""
+        return self.robot.rotation.T @ (self.ee_position - self.robot.position)
+
+
+def _fullinertia(tensor: Matrix) -> list[float]:
+    return [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]]
+
+
+def build_spec(description: RobotDescription, timestep: float, integrator: str) -> mujoco.MjSpec:
+    """An MjSpec of the robot (radians, explicit inertias, no contacts)."""
+    spec = mujoco.MjSpec()
+    spec.modelname = description.name
+    spec.compiler.degree = False
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.option.timestep = timestep
+    spec.option.integrator = INTEGRATORS[integrator]
+    spec.option.gravity = [0.0, 0.0, -GRAVITY]
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+
+    bodies: dict[str, mujoco.MjsBody] = {}
+
+    def add_body(parent: mujoco.MjsBody, name: str, pos: Vector, rotation: Matrix) -> mujoco.MjsBody:
+        body = parent.add_body(name=name, pos=list(pos), quat=list(matrix_to_quat_wxyz(rotation)))
+        inertial = description.link(name).inertial
+        if inertial is None:
+            body.mass = 0.0
+            body.inertia = [0.0, 0.0, 0.0]
+        else:
+            body.mass = inertial.mass
+            body.ipos = list(inertial.com)
+            body.fullinertia = _fullinertia(inertial.inertia)
+            body.explicitinertial = True
+        bodies[name] = body
+        return body
+
+    base = add_body(spec.worldbody, description.base_link, np.zeros(3), np.eye(3))
+    base.add_freejoint(name="base")
+    for i, rotor in enumerate(description.airframe.rotors):
+        base.add_site(name=f"rotor{i + 1}", pos=list(rotor.position), size=[0.1, 0.005, 0.0],
+                      type=mujoco.mjtGeom.mjGEOM_CYLINDER)
+    for joint in description.joints:
+        body = add_body(bodies[joint.parent], joint.child, joint.origin_xyz, joint.origin_rotation)
+        if joint.kind == "fixed":
+            continue
+        index = description.joint_names.index(joint.name)
+        limited = bool(np.isfinite(joint.lower) and np.isfinite(joint.upper))
+        body.add_joint(
+            name=joint.name,
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=list(joint.axis),
+            range=[joint.lower, joint.upper] if limited else [0.0, 0.0],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE if limited else mujoco.mjtLimited.mjLIMITED_FALSE,
+            damping=float(description.airframe.joint_damping[index]),
+        )
+    bodies[description.end_effector].add_site(name=EE_SITE)
+
+    airframe = description.airframe
+    lag = airframe.motor_time_constant
+    for i, rotor in enumerate(airframe.rotors):
+        actuator = spec.add_actuator(
+            name=f"rotor{i + 1}",
+            trntype=mujoco.mjtTrn.mjTRN_SITE,
+            target=f"rotor{i + 1}",
+            gear=[0.0, 0.0, 1.0, 0.0, 0.0, -rotor.spin * airframe.yaw_moment_coefficient],
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            ctrlrange=[airframe.thrust_min, airframe.thrust_max],
+        )
+        if lag is not None:
+            actuator.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
+            actuator.dynprm[0] = lag
+            actuator.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    for joint in description.actuated_joints:
+        spec.add_actuator(
+            name=f"motor_{joint.name}",
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            target=joint.name,
+            gear=[1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            ctrlrange=[-joint.effort, joint.effort],
+        )
+    return spec
+
+
+class MujocoPlant:
+    """Steps the true robot: rotor thrusts [N] + joint torques [N m] in, :class:`PlantState` out."""
+
+    def __init__(self, description: RobotDescription, timestep: float = 1e-3, integrator: str = "rk4") -> None:
+        self.description = description
+        self.spec = build_spec(description, timestep, integrator)
+        self.model = self.spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.n_rotors = len(description.airframe.rotors)
+        self.n_joints = description.n_joints
+        self.timestep = timestep
+        self._ee_site = self.model.site(EE_SITE).id
+        self._base_body = self.model.body(description.base_link).id
+
+    def reset(self, state: RobotState, thrusts: Vector | None = None) -> PlantState:
+        """Set the state (and the rotor-lag states, default hover-free zero) and time 0."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.set_state(state)
+        if self.model.na and thrusts is not None:
+            self.data.act[:] = thrusts
+        mujoco.mj_forward(self.model, self.data)
+        return self.observe()
+
+    def set_state(self, state: RobotState) -> None:
+        self.data.qpos[0:3] = state.position
+        self.data.qpos[3:7] = matrix_to_quat_wxyz(state.rotation)
+        self.data.qpos[7:] = state.q
+        self.data.qvel[:] = state.nu
+
+    def step(self, thrusts: Vector, joint_torques: Vector, n_steps: int = 1) -> PlantState:
+        """Hold the command for ``n_steps`` physics steps (zero-order hold) and return the new state."""
+        self.data.ctrl[: self.n_rotors] = thrusts
+        self.data.ctrl[self.n_rotors :] = joint_torques
+        for _ in range(n_steps):
+            mujoco.mj_step(self.model, self.data)
+        return self.observe()
+
+    def observe(self) -> PlantState:
+        d = self.data
+        robot = RobotState(
+            position=d.qpos[0:3].copy(),
+            rotation=quat_wxyz_to_matrix(d.qpos[3:7]),
+            nu=d.qvel.copy(),
+            q=d.qpos[7:].copy(),
+        )
+        return PlantState(
+            time=float(d.time),
+            robot=robot,
+            ee_position=d.site_xpos[self._ee_site].copy(),
+            ee_rotation=d.site_xmat[self._ee_site].reshape(3, 3).copy(),
+        )
+
+    def apply_external_wrench(self, body: str, force_world: Vector, torque_world: Vector) -> None:
+        """Persistent external wrench [N, N m] (world frame) at the CoM of ``body`` until changed."""
+        self.data.xfrc_applied[self.model.body(body).id] = np.concatenate([force_world, torque_world])
+
+    def clear_external_wrenches(self) -> None:
+        self.data.xfrc_applied[:] = 0.0
+
+    @property
+    def rotor_thrusts(self) -> Vector:
+        """Thrusts [N] the rotors actually produce (after the lag, if any)."""
+        return self.data.actuator_force[: self.n_rotors].copy()
+
+    def mass_matrix(self) -> Matrix:
+        """MuJoCo's joint-space inertia at the current state (nu coordinates)."""
+        m = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, self.data, m)
+        return m
+
+    def bias_force(self) -> Vector:
+        """C nu + G of the plant at the current state (MuJoCo's qfrc_bias)."""
+        return self.data.qfrc_bias.copy()
+
+    def ee_jacobian(self) -> Matrix:
+        """Translational Jacobian (3 x nv, world) of the end-effector site with respect to nu."""
+        jacp = np.zeros((3, self.model.nv))
+        mujoco.mj_jacSite(self.model, self.data, jacp, None, self._ee_site)
+        return jacp
+
+    def energy(self) -> float:
+        """Kinetic + potential energy [J] (MuJoCo's energy computation)."""
+        mujoco.mj_energyPos(self.model, self.data)
+        mujoco.mj_energyVel(self.model, self.data)
+        return float(self.data.energy[0] + self.data.energy[1])

@@ -1,0 +1,128 @@
+"""Load and validate a robot: URDF (rigid bodies, joints, limits) + airframe YAML (rotors, actuators).
+
+A robot is named by its airframe YAML, whose ``urdf`` field points to the URDF (relative to the YAML), or by
+a directory holding ``airframe.yaml``. ``load_robot()`` with no argument loads the bundled default robot.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from aeroarm.errors import InputError, describe_validation_error
+from aeroarm.robot.allocation import Allocation
+from aeroarm.robot.description import Airframe, RobotDescription, Rotor
+from aeroarm.robot.urdf import read_urdf
+
+DEFAULT_ROBOT = "default"
+
+
+class RotorSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    position: tuple[float, float, float] = Field(description="rotor centre in the base frame (FLU) [m]")
+    spin: Literal["ccw", "cw"] = Field(description="propeller spin seen from above")
+
+
+class AirframeSpec(BaseModel):
+    """Schema of the airframe YAML (unknown keys are rejected)."""
+
+    model_config = ConfigDict(extra="forbid")
+    urdf: str
+    base_link: str
+    end_effector: str
+    rotors: list[RotorSpec] = Field(min_length=4)
+    thrust_range: tuple[float, float]
+    yaw_moment_coefficient: float = Field(gt=0.0)
+    motor_time_constant: float | None = Field(default=None, gt=0.0)
+    joint_damping: float | dict[str, float] = 0.0
+    home_posture: list[float] | None = None
+
+    @field_validator("thrust_range")
+    @classmethod
+    def _thrust_range(cls, value: tuple[float, float]) -> tuple[float, float]:
+        low, high = value
+        if not (0.0 <= low < high and np.isfinite(high)):
+            raise ValueError(f"expected [min, max] with 0 <= min < max, got [{low}, {high}]")
+        return value
+
+    @field_validator("joint_damping")
+    @classmethod
+    def _damping(cls, value: float | dict[str, float]) -> float | dict[str, float]:
+        values = value.values() if isinstance(value, dict) else [value]
+        if any(v < 0.0 for v in values):
+            raise ValueError("joint damping must be non-negative")
+        return value
+
+
+def robot_path(robot: str | Path | None) -> Path:
+    """The airframe YAML of a bundled robot name, a directory or a YAML path."""
+    if robot is None or str(robot) == DEFAULT_ROBOT:
+        return Path(str(resources.files("aeroarm") / "robots" / DEFAULT_ROBOT / "airframe.yaml"))
+    path = Path(robot)
+    return path / "airframe.yaml" if path.is_dir() else path
+
+
+def load_robot(robot: str | Path | None = None) -> RobotDescription:
+    """Read and validate a robot description; raises :class:`InputError` naming file and field."""
+    path = robot_path(robot)
+    if not path.is_file():
+        raise InputError(f"{path}: file not found")
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from exc
+    if not isinstance(raw, dict):
+        raise InputError(f"{path}: expected a mapping of airframe fields")
+    try:
+        spec = AirframeSpec.model_validate(raw)
+    except ValidationError as exc:
+        raise InputError(describe_validation_error(str(path), exc)) from exc
+
+    name, links, joints = read_urdf((path.parent / spec.urdf).resolve(), spec.base_link)
+    if spec.end_effector not in {link.name for link in links}:
+        raise InputError(f"{path}: end_effector: frame '{spec.end_effector}' is not a link of {spec.urdf}")
+    actuated = [j.name for j in joints if j.kind != "fixed"]
+    damping = _per_joint(path, "joint_damping", spec.joint_damping, actuated)
+    home = np.zeros(len(actuated)) if spec.home_posture is None else np.asarray(spec.home_posture, dtype=float)
+    if home.shape != (len(actuated),):
+        raise InputError(f"{path}: home_posture: expected {len(actuated)} values (one per joint), got {home.size}")
+    lower = np.array([j.lower for j in joints if j.kind != "fixed"])
+    upper = np.array([j.upper for j in joints if j.kind != "fixed"])
+    if np.any(home < lower) or np.any(home > upper):
+        raise InputError(f"{path}: home_posture: {home.tolist()} is outside the URDF joint limits")
+    airframe = Airframe(
+        rotors=tuple(Rotor(np.asarray(r.position, dtype=float), 1 if r.spin == "ccw" else -1) for r in spec.rotors),
+        thrust_min=spec.thrust_range[0],
+        thrust_max=spec.thrust_range[1],
+        yaw_moment_coefficient=spec.yaw_moment_coefficient,
+        motor_time_constant=spec.motor_time_constant,
+        joint_damping=damping,
+        home_posture=home,
+    )
+    try:
+        Allocation(airframe)
+    except ValueError as exc:
+        raise InputError(f"{path}: rotors: {exc}") from exc
+    return RobotDescription(
+        name=name,
+        base_link=spec.base_link,
+        end_effector=spec.end_effector,
+        links=links,
+        joints=joints,
+        airframe=airframe,
+        source=path,
+    )
+
+
+def _per_joint(path: Path, field: str, value: float | dict[str, float], joints: list[str]) -> np.ndarray:
+    if not isinstance(value, dict):
+        return np.full(len(joints), float(value))
+    unknown = sorted(set(value) - set(joints))
+    if unknown:
+        raise InputError(f"{path}: {field}: unknown joint(s) {unknown}; joints are {joints}")
+    return np.array([float(value.get(name, 0.0)) for name in joints])

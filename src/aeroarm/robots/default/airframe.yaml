@@ -1,0 +1,15 @@
+# aeroarm default airframe (DESIGN.md §3). Frames FLU, SI units.
+urdf: robot.urdf
+base_link: base_link
+end_effector: end_effector
+# PX4 quad-X numbering (METHODS.md §7): 1 front-right CCW, 2 rear-left CCW, 3 front-left CW, 4 rear-right CW.
+rotors:
+  - {position: [0.159, -0.159, 0.0], spin: ccw}
+  - {position: [-0.159, 0.159, 0.0], spin: ccw}
+  - {position: [0.159, 0.159, 0.0], spin: cw}
+  - {position: [-0.159, -0.159, 0.0], spin: cw}
+thrust_range: [0.0, 15.0]          # per rotor [N]
+yaw_moment_coefficient: 0.016      # c = k_m / k_f [m]
+motor_time_constant: null          # first-order rotor lag [s]; null = ideal rotors (0.03 typical)
+joint_damping: 5.0e-4              # plant-only viscous damping [N m s/rad], scalar or {joint: value}
+home_posture: [0.0, -0.6, -0.5, 0.0, -0.3]   # [rad], one per actuated joint

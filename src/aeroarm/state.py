@@ -1,0 +1,46 @@
+"""The state exchanged between plant, estimators and controller, in the paper's convention."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeroarm.conventions import Matrix, Vector
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """Base position p_B [m] (world ENU), attitude R (base FLU to world), nu = [pdot_B (world, m/s);
+    omega_B (base, rad/s); qdot (rad/s)] and joint angles q [rad]."""
+
+    position: Vector
+    rotation: Matrix
+    nu: Vector
+    q: Vector
+
+    @property
+    def n_joints(self) -> int:
+        return int(self.q.shape[0])
+
+    @property
+    def linear_velocity(self) -> Vector:
+        """pdot_B in the world frame [m/s]."""
+        return self.nu[0:3]
+
+    @property
+    def angular_velocity(self) -> Vector:
+        """omega_B in the base frame [rad/s]."""
+        return self.nu[3:6]
+
+    @property
+    def dq(self) -> Vector:
+        return self.nu[6:]
+
+    def is_finite(self) -> bool:
+        return bool(
+            np.all(np.isfinite(self.position))
+            and np.all(np.isfinite(self.rotation))
+            and np.all(np.isfinite(self.nu))
+            and np.all(np.isfinite(self.q))
+        )

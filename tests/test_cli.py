@@ -1,0 +1,79 @@
+"""The `aeroarm` command through a real subprocess: exit codes, JSON, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from aeroarm.robot.loader import robot_path
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "aeroarm", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_model_check_default_robot_json() -> None:
+    result = run_cli("model", "check", "--json", "--states", "20")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    assert report["ok"] is True
+    assert report["total_mass_kg"] == pytest.approx(2.01)
+    assert sum(report["hover_thrusts_N"]) == pytest.approx(2.01 * 9.81)
+    assert report["thrust_to_weight"] == pytest.approx(60.0 / (2.01 * 9.81))
+
+
+@pytest.fixture()
+def robot_copy(tmp_path: Path) -> Path:
+    source = robot_path(None).parent
+    for name in ("airframe.yaml", "robot.urdf"):
+        shutil.copy(source / name, tmp_path / name)
+    return tmp_path
+
+
+def edit_airframe(folder: Path, **changes) -> Path:
+    path = folder / "airframe.yaml"
+    data = yaml.safe_load(path.read_text())
+    data.update(changes)
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_user_robot_directory_is_accepted(robot_copy: Path) -> None:
+    result = run_cli("model", "check", str(robot_copy), "--states", "5")
+    assert result.returncode == 0, result.stderr
+    assert "agreement: ok" in result.stdout
+
+
+@pytest.mark.parametrize(
+    ("changes", "expected"),
+    [
+        ({"end_effector": "gripper"}, "end_effector"),
+        ({"colour": "red"}, "colour: unknown key"),
+        ({"thrust_range": [-1.0, 15.0]}, "thrust_range"),
+        ({"thrust_range": [5.0, 5.0]}, "thrust_range"),
+        ({"rotors": [{"position": [x, 0.0, 0.0], "spin": s} for x, s in
+                     [(0.2, "ccw"), (-0.2, "ccw"), (0.1, "cw"), (-0.1, "cw")]]}, "rotors"),
+        ({"urdf": "missing.urdf"}, "missing.urdf: file not found"),
+    ],
+)
+def test_bad_robot_input_gives_one_line_error_and_exit_2(robot_copy: Path, changes: dict, expected: str) -> None:
+    path = edit_airframe(robot_copy, **changes)
+    result = run_cli("model", "check", str(path))
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    assert expected in lines[0]
+    assert "airframe.yaml" in lines[0] or "missing.urdf" in lines[0]
+
+
+def test_missing_file_exit_2(tmp_path: Path) -> None:
+    result = run_cli("model", "check", str(tmp_path / "nothing.yaml"))
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0 and "nothing.yaml: file not found" in result.stderr
