@@ -1,0 +1,99 @@
+"""Controller configuration. Defaults are the paper's Table "Controller gains and optimization weights"."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+
+
+def _positive(values: tuple[float, ...]) -> tuple[float, ...]:
+    if any(v <= 0.0 for v in values):
+        raise ValueError(f"every entry must be positive, got {list(values)}")
+    return values
+
+
+Triple = Annotated[tuple[float, float, float], AfterValidator(_positive)]
+
+
+class Gains(BaseModel):
+    """Diagonal gains of the outer loop (paper eqs. outer_loop_pd, thrust_dir_pd)."""
+
+    model_config = ConfigDict(extra="forbid")
+    kp_base: Triple = (4.0, 4.0, 9.0)
+    kv_base: Triple = (4.0, 4.0, 6.0)
+    kp_yaw: Triple = (9.0, 9.0, 9.0)
+    kv_yaw: Triple = (6.0, 6.0, 6.0)
+    kp_ee: Triple = (49.0, 49.0, 49.0)
+    kv_ee: Triple = (14.0, 14.0, 14.0)
+    lambda_p: Triple = (100.0, 100.0, 100.0)
+    lambda_v: Triple = (10.0, 10.0, 20.0)
+
+
+class TaskWeights(BaseModel):
+    """W1 = blkdiag(base, yaw, end effector, thrust direction), per axis (paper eq. joints_qp)."""
+
+    model_config = ConfigDict(extra="forbid")
+    base: Triple = (100.0, 100.0, 100.0)
+    yaw: Triple = (50.0, 50.0, 50.0)
+    ee: Triple = (500.0, 500.0, 500.0)
+    thrust_direction: Triple = (500.0, 500.0, 500.0)
+
+
+class Regularisation(BaseModel):
+    """||nu_dot + lambda nu||^2_W2 with W2 and lambda per block: base position, base attitude, joints."""
+
+    model_config = ConfigDict(extra="forbid")
+    weight_base_position: float = Field(100.0, gt=0.0)
+    weight_base_attitude: float = Field(50.0, gt=0.0)
+    weight_joints: float = Field(0.01, gt=0.0)
+    damping_base_position: float = Field(1.0, ge=0.0)
+    damping_base_attitude: float = Field(10.0, ge=0.0)
+    damping_joints: float = Field(100.0, ge=0.0)
+
+
+class IntegralAction(BaseModel):
+    """Passivity-based integral (paper eqs. passivity_L, passivity_dynamics): K = mass_gain M + identity_gain I.
+
+    ``saturation`` bounds the integral force L s per coordinate to that fraction of the actuator authority
+    (anti-windup, METHODS.md §8)."""
+
+    model_config = ConfigDict(extra="forbid")
+    mass_gain: float = Field(10.0, gt=0.0)
+    identity_gain: float = Field(0.001, ge=0.0)
+    saturation: float = Field(0.3, gt=0.0, le=1.0)
+
+
+class JointLimitRows(BaseModel):
+    """Joint position rows (METHODS.md §3): Del Prete viability (hard), optional exponential barrier."""
+
+    model_config = ConfigDict(extra="forbid")
+    margin_rad: float = Field(0.0262, ge=0.0)
+    braking_acceleration: float = Field(40.0, gt=0.0)
+    barrier_gain: float | None = Field(None, gt=0.0)
+
+
+class Posture(BaseModel):
+    """Optional weak joint posture task for the arm's null space (off in the paper profile)."""
+
+    model_config = ConfigDict(extra="forbid")
+    enabled: bool = False
+    weight: float = Field(0.1, gt=0.0)
+    kp: float = Field(4.0, gt=0.0)
+    kv: float = Field(4.0, gt=0.0)
+
+
+class ControllerConfig(BaseModel):
+    """The paper's whole-body QP controller (Section 3)."""
+
+    model_config = ConfigDict(extra="forbid")
+    profile: Literal["paper", "tuned"] = "paper"
+    integral: bool = True
+    solver: Literal["daqp", "quadprog"] = "daqp"
+    gains: Gains = Gains()
+    weights: TaskWeights = TaskWeights()
+    regularisation: Regularisation = Regularisation()
+    integral_action: IntegralAction = IntegralAction()
+    joint_limits: JointLimitRows = JointLimitRows()
+    posture: Posture = Posture()
+    thrust_direction_min_norm: float = Field(0.5, gt=0.0)

@@ -1,0 +1,34 @@
+"""The generalised force as an affine function of nu_dot: u = M nu_dot + h, h = C nu + G + L s (METHODS.md §4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeroarm.conventions import E3, Matrix, Vector
+
+
+@dataclass(frozen=True)
+class AffineForce:
+    """u(nu_dot) = mass @ nu_dot + bias, with rotation R (base to world) for the base-force projections."""
+
+    mass: Matrix
+    bias: Vector
+    rotation: Matrix
+
+    def thrust_and_torque_map(self) -> Matrix:
+        """P_B = [e3^T R^T S_f; S_tau] (4 x nv): [f_z; tau_b] = P_B u (paper eqs. thrust_expression, torque_expression)."""
+        p = np.zeros((4, self.bias.size))
+        p[0, 0:3] = self.rotation @ E3
+        p[1:4, 3:6] = np.eye(3)
+        return p
+
+    def rows(self, selector: Matrix) -> tuple[Matrix, Vector]:
+        """(A, b) with selector @ u = A nu_dot + b."""
+        return selector @ self.mass, selector @ self.bias
+
+
+def box_rows(a: Matrix, b: Vector, lower: Vector, upper: Vector) -> tuple[Matrix, Vector]:
+    """lower <= A x + b <= upper as G x <= h."""
+    return np.vstack([a, -a]), np.concatenate([upper - b, b - lower])

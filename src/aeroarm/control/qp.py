@@ -1,0 +1,135 @@
+"""Assemble and solve the QP: sum the objectives, stack the rows, call the solver (paper eq. joints_qp).
+
+min 1/2 x^T H x + c^T x  s.t.  A_eq x = b_eq,  G x <= h.  Solvers: DAQP (persistent workspace, default)
+and quadprog. Iteration counts are the solver's own: quadprog counts the equality rows it adds, DAQP does not.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import daqp
+import numpy as np
+import quadprog
+
+from aeroarm.conventions import Matrix, Vector
+
+INFINITY = 1e30
+ACTIVE_TOLERANCE = 1e-7
+
+
+@dataclass(frozen=True)
+class QPProblem:
+    hessian: Matrix
+    gradient: Vector
+    eq_matrix: Matrix
+    eq_vector: Vector
+    ineq_matrix: Matrix
+    ineq_vector: Vector
+    ineq_names: tuple[str, ...] = field(default=())
+
+    @staticmethod
+    def assemble(
+        objectives: list[tuple[Matrix, Vector]],
+        equalities: list[tuple[Matrix, Vector]],
+        inequalities: list[tuple[str, Matrix, Vector]],
+    ) -> QPProblem:
+        hessian = sum(h for h, _ in objectives)
+        gradient = sum(c for _, c in objectives)
+        names = tuple(name for name, g, _ in inequalities for _ in range(g.shape[0]))
+        return QPProblem(
+            hessian=0.5 * (hessian + hessian.T),
+            gradient=gradient,
+            eq_matrix=np.vstack([a for a, _ in equalities]),
+            eq_vector=np.concatenate([b for _, b in equalities]),
+            ineq_matrix=np.vstack([g for _, g, _ in inequalities]),
+            ineq_vector=np.concatenate([h for _, _, h in inequalities]),
+            ineq_names=names,
+        )
+
+    def without(self, name: str) -> QPProblem:
+        keep = np.array([n != name for n in self.ineq_names], dtype=bool)
+        return QPProblem(
+            self.hessian,
+            self.gradient,
+            self.eq_matrix,
+            self.eq_vector,
+            self.ineq_matrix[keep],
+            self.ineq_vector[keep],
+            tuple(n for n, k in zip(self.ineq_names, keep) if k),
+        )
+
+    def active_rows(self, x: Vector) -> tuple[str, ...]:
+        """Names of the inequality rows active (within tolerance) at x, one entry per row."""
+        slack = self.ineq_vector - self.ineq_matrix @ x
+        scale = 1.0 + np.abs(self.ineq_vector)
+        return tuple(n for n, s, sc in zip(self.ineq_names, slack, scale) if s <= ACTIVE_TOLERANCE * sc)
+
+
+@dataclass(frozen=True)
+class QPSolution:
+    x: Vector | None
+    ok: bool
+    status: str
+    iterations: int
+    solve_time_us: float
+
+
+class DaqpSolver:
+    """DAQP with a persistent workspace, set up on the first call and updated afterwards."""
+
+    name = "daqp"
+
+    def __init__(self) -> None:
+        self._model: daqp.Model | None = None
+        self._shape: tuple[int, int] | None = None
+
+    def solve(self, problem: QPProblem) -> QPSolution:
+        a = np.vstack([problem.eq_matrix, problem.ineq_matrix])
+        upper = np.concatenate([problem.eq_vector, problem.ineq_vector])
+        lower = np.concatenate([problem.eq_vector, np.full(problem.ineq_vector.size, -INFINITY)])
+        sense = np.concatenate(
+            [np.full(problem.eq_vector.size, 5, dtype=np.int32), np.zeros(problem.ineq_vector.size, dtype=np.int32)]
+        )
+        start = time.perf_counter()
+        if self._model is None or self._shape != a.shape:
+            self._model = daqp.Model()
+            self._model.setup(problem.hessian, problem.gradient, a, upper, lower, sense)
+            self._shape = a.shape
+        else:
+            self._model.update(H=problem.hessian, f=problem.gradient, A=a, bupper=upper, blower=lower, sense=sense)
+        x, _, exitflag, info = self._model.solve()
+        elapsed = (time.perf_counter() - start) * 1e6
+        ok = exitflag == 1
+        if not ok:
+            self._model = None  # never carry a failed workspace into the next step
+        return QPSolution(
+            x=np.array(x) if ok else None,
+            ok=ok,
+            status="optimal" if ok else f"daqp exitflag {exitflag}",
+            iterations=int(info.get("iterations", 0)) if isinstance(info, dict) else 0,
+            solve_time_us=elapsed,
+        )
+
+
+class QuadprogSolver:
+    """Goldfarb-Idnani dual active set (quadprog)."""
+
+    name = "quadprog"
+
+    def solve(self, problem: QPProblem) -> QPSolution:
+        constraints = np.vstack([problem.eq_matrix, -problem.ineq_matrix]).T
+        bounds = np.concatenate([problem.eq_vector, -problem.ineq_vector])
+        start = time.perf_counter()
+        try:
+            x, _, _, iterations, _, _ = quadprog.solve_qp(
+                problem.hessian, -problem.gradient, constraints, bounds, problem.eq_vector.size
+            )
+        except ValueError as exc:
+            return QPSolution(None, False, f"quadprog: {exc}", 0, (time.perf_counter() - start) * 1e6)
+        return QPSolution(np.array(x), True, "optimal", int(iterations[0]), (time.perf_counter() - start) * 1e6)
+
+
+def make_solver(name: str) -> DaqpSolver | QuadprogSolver:
+    return {"daqp": DaqpSolver, "quadprog": QuadprogSolver}[name]()

@@ -1,0 +1,72 @@
+"""Metrics of a run (DESIGN.md §6), from the log, on the true state at the control rate.
+
+error = reference - actual; RMSE per axis; yaw error wrapped to (-pi, pi]; violations count control steps
+whose commanded value exceeds its limit by more than 1e-6 (joint position: the measured plant angle).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from aeroarm.conventions import wrap_angle
+from aeroarm.robot.description import RobotDescription
+from aeroarm.sim.runner import RunLog
+from aeroarm.sim.scenario import Scenario
+
+VIOLATION_TOLERANCE = 1e-6
+
+
+def _rmse(error: np.ndarray) -> list[float]:
+    return np.sqrt(np.mean(error**2, axis=0)).tolist()
+
+
+def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
+    a = log.arrays
+    airframe = robot.airframe
+    base_error = a["ref_base_position"] - a["base_position"]
+    ee_error = a["ref_ee_position_base"] - a["ee_position_base"]
+    yaw = np.arctan2(a["rotation"][:, 1, 0], a["rotation"][:, 0, 0])
+    yaw_error = wrap_angle(a["ref_yaw"] - yaw)
+    thrusts, torques, q = a["thrusts"], a["joint_torques"], a["q"]
+    tol = VIOLATION_TOLERANCE
+    step_us = np.asarray(log.control_step_us)
+    simulated = float(a["time"][-1]) if a["time"].size else 0.0
+    return {
+        "scenario": scenario.name,
+        "controller": {"name": f"wbc-qp ({scenario.controller.profile})", "integral": scenario.controller.integral},
+        "duration_s": simulated,
+        "status": log.status,
+        "cause": log.cause,
+        "rmse_base_m": _rmse(base_error),
+        "rmse_ee_base_m": _rmse(ee_error),
+        "mean_abs_yaw_error_rad": float(np.mean(np.abs(yaw_error))),
+        "final_base_error_m": float(np.linalg.norm(base_error[-1])),
+        "final_ee_error_m": float(np.linalg.norm(ee_error[-1])),
+        "final_yaw_error_rad": float(abs(yaw_error[-1])),
+        "qp": {
+            "solver": scenario.controller.solver,
+            "iterations_mean": float(np.mean(a["qp_iterations"])),
+            "iterations_max": int(np.max(a["qp_iterations"])),
+            "solve_time_us_median": float(np.median(a["qp_solve_time_us"])),
+            "failures": int(np.sum(~a["qp_ok"])),
+            "fallbacks": int(np.sum(a["qp_fallback"] > 0)),
+        },
+        "violations": {
+            "thrust": int(np.sum(np.any((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol), axis=1))),
+            "joint_torque": int(np.sum(np.any(np.abs(torques) > robot.torque_max + tol, axis=1))),
+            "joint_position": int(np.sum(np.any((q > robot.q_max + tol) | (q < robot.q_min - tol), axis=1))),
+        },
+        "extremes": {
+            "thrust_min_N": float(thrusts.min()),
+            "thrust_max_N": float(thrusts.max()),
+            "joint_torque_abs_max_Nm": np.abs(torques).max(axis=0).tolist(),
+            "joint_position_min_rad": q.min(axis=0).tolist(),
+            "joint_position_max_rad": q.max(axis=0).tolist(),
+        },
+        "wall_time_s": log.wall_time_s,
+        "real_time_factor": simulated / log.wall_time_s if log.wall_time_s > 0 else 0.0,
+        "control_step_us": {
+            "median": float(np.median(step_us)) if step_us.size else 0.0,
+            "p99": float(np.percentile(step_us, 99)) if step_us.size else 0.0,
+        },
+    }

@@ -1,0 +1,144 @@
+"""The closed-loop runner: physics at physics_hz, control at control_hz with zero-order hold.
+
+The plant and the controller meet only here, through plain arrays. Each control step records the true
+state, the reference, task errors, commands and QP diagnostics. Divergence (non-finite state or command,
+tilt beyond 80 deg, |p_B| > 100 m, joint rate beyond 1e3 rad/s) or a controller error stops the run with
+its time and cause.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from aeroarm.control.wbc import Command, WholeBodyController
+from aeroarm.conventions import E3, rot_z
+from aeroarm.errors import SimulationError
+from aeroarm.model.dynamics import ControllerModel
+from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState
+from aeroarm.reference.tasks import TaskReference
+from aeroarm.robot.description import RobotDescription
+from aeroarm.robot.loader import load_robot
+from aeroarm.robot.perturbation import perturb
+from aeroarm.sim.scenario import Scenario, initial_joints
+from aeroarm.state import RobotState
+
+MAX_TILT_RAD = np.deg2rad(80.0)
+MAX_POSITION_M = 100.0
+MAX_RATE = 1e3
+
+
+@dataclass
+class RunLog:
+    """Per-control-step records (arrays after :meth:`finish`). Frames as in :mod:`aeroarm.conventions`."""
+
+    columns: dict[str, list] = field(default_factory=dict)
+    status: str = "ok"
+    cause: str = ""
+    wall_time_s: float = 0.0
+    control_step_us: list[float] = field(default_factory=list)
+
+    def add(self, **values) -> None:
+        for key, value in values.items():
+            self.columns.setdefault(key, []).append(value)
+
+    def finish(self) -> dict[str, np.ndarray]:
+        self.arrays = {k: np.asarray(v) for k, v in self.columns.items()}
+        return self.arrays
+
+
+def divergence(truth: PlantState) -> str | None:
+    robot = truth.robot
+    if not robot.is_finite():
+        return "non-finite state"
+    tilt = float(np.arccos(np.clip((robot.rotation @ E3)[2], -1.0, 1.0)))
+    if tilt > MAX_TILT_RAD:
+        return f"tilt {np.rad2deg(tilt):.1f} deg beyond 80 deg"
+    if np.linalg.norm(robot.position) > MAX_POSITION_M:
+        return f"|p_B| = {np.linalg.norm(robot.position):.1f} m beyond 100 m"
+    if np.abs(robot.nu).max() > MAX_RATE:
+        return "velocity blow-up"
+    return None
+
+
+def build(scenario: Scenario) -> tuple[RobotDescription, RobotDescription, TaskReference, RobotState]:
+    """True description, controller-model description, reference and initial state of a scenario."""
+    truth = load_robot(scenario.robot)
+    u = scenario.uncertainty
+    model = (
+        perturb(truth, u.links, u.mass_scale, u.inertia_scale, u.drop_products_of_inertia) if u.enabled else truth
+    )
+    q0 = initial_joints(scenario, truth.airframe.home_posture)
+    ee_home, _, _ = ControllerModel(truth).arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
+    reference = TaskReference.bundled(scenario.reference, ee_home)
+    state = RobotState(
+        np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0
+    )
+    return truth, model, reference, state
+
+
+def run(scenario: Scenario, progress: Callable[[float], None] | None = None) -> RunLog:
+    truth_description, model_description, reference, state = build(scenario)
+    plant = MujocoPlant(truth_description, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator)
+    controller = WholeBodyController(ControllerModel(model_description), scenario.controller, scenario.control_period)
+    truth = plant.reset(state)
+    controller.reset(truth.robot)
+    log = RunLog()
+    n_steps = int(round(scenario.duration_s * scenario.rates.control_hz))
+    per_control = scenario.physics_steps_per_control
+    start = time.perf_counter()
+    for k in range(n_steps + 1):
+        t = k * scenario.control_period
+        ref = reference.at(t)
+        tick = time.perf_counter()
+        try:
+            command = controller.step(truth.robot, ref)
+        except SimulationError as exc:
+            log.status, log.cause = "failed", f"t = {t:.3f} s: {exc}"
+            break
+        log.control_step_us.append((time.perf_counter() - tick) * 1e6)
+        record(log, t, truth, ref, command)
+        if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
+            log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
+            break
+        if k == n_steps:
+            break
+        truth = plant.step(command.thrusts, command.joint_torques, per_control)
+        cause = divergence(truth)
+        if cause is not None:
+            log.status, log.cause = "diverged", f"t = {truth.time:.3f} s: {cause}"
+            break
+        if progress is not None:
+            progress(truth.time)
+    log.wall_time_s = time.perf_counter() - start
+    log.finish()
+    return log
+
+
+def record(log: RunLog, t: float, truth: PlantState, ref, command: Command) -> None:
+    robot = truth.robot
+    log.add(
+        time=t,
+        base_position=robot.position,
+        rotation=robot.rotation,
+        nu=robot.nu,
+        q=robot.q,
+        ee_position_base=truth.ee_position_base,
+        ref_base_position=np.asarray(ref.base_pos),
+        ref_yaw=float(ref.yaw),
+        ref_ee_position_base=np.asarray(ref.ee_pos),
+        thrusts=command.thrusts,
+        joint_torques=command.joint_torques,
+        generalised_force=command.generalised_force,
+        integral_velocity_error=command.integral_velocity_error,
+        qp_iterations=command.qp_iterations,
+        qp_solve_time_us=command.qp_solve_time_us,
+        qp_ok=command.fallback == 0,
+        qp_fallback=command.fallback,
+        active_thrust=sum(r == "thrust" for r in command.active_rows),
+        active_joint_torque=sum(r == "joint_torque" for r in command.active_rows),
+        active_joint_position=sum(r == "joint_position" for r in command.active_rows),
+    )
