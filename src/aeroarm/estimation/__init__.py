@@ -1,0 +1,13 @@
+"""State estimation: velocity-aided attitude observer and position/velocity complementary filter (METHODS.md §1)."""
+
+from aeroarm.estimation.attitude import ACCEL_NORM_GUARD, AttitudeObserver, EstimatorConfig, NavigationFilter
+from aeroarm.estimation.position import GnssInnovation, PositionVelocityFilter
+
+__all__ = [
+    "ACCEL_NORM_GUARD",
+    "AttitudeObserver",
+    "EstimatorConfig",
+    "GnssInnovation",
+    "NavigationFilter",
+    "PositionVelocityFilter",
+]

@@ -1,0 +1,232 @@
+"""Velocity-aided (Hua-type) attitude observer with gyro-bias estimation, and the navigation filter that
+couples it to the position/velocity complementary filter (METHODS.md §1.2 (1a)-(1f), §1.3).
+
+Frames: world ENU (z up), base FLU; R maps base to world. Inputs are the IMU readings of
+:class:`aeroarm.sensors.IMU` (accelerometer in MATLAB sign, flipped here: ``a_m = -y``, METHODS.md §1 pitfall
+1) and GNSS fixes in local ENU.
+
+Yaw is unobservable with a 6-axis IMU and a single-antenna GNSS (METHODS.md §1 pitfall 2): one vector pair
+(a_m, a_I_hat) fixes only roll and pitch. Initialise ``R_hat`` from the true initial attitude (what the paper
+appears to do) and the position/velocity from the first GNSS fix (pitfall 7); the body-z gyro bias is frozen.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from aeroarm.conventions import E3, GRAVITY, Matrix, Vector, so3_exp
+from aeroarm.estimation.position import PositionVelocityFilter
+from aeroarm.sensors.imu import specific_force
+
+ACCEL_NORM_GUARD: float = 1e-3
+"""Below this norm [m/s^2] of a_m or a_I_hat the attitude innovation is skipped (METHODS.md §1 pitfall 5)."""
+
+_BIAS_PROJECTION = np.diag([1.0, 1.0, 0.0])
+"""Pi of (1b): freezes the body-z gyro bias, unobservable without a heading reference."""
+
+
+class EstimatorConfig(BaseModel):
+    """Gains of the navigation filter (METHODS.md §1.3 defaults) and the attitude reference vector.
+
+    ``reference="gnss"``: a_I_hat = R_hat (a_m - ba_hat) + delta_v (1e), the velocity-aided observer.
+    ``reference="gravity"``: a_I_hat := g e3, the Mahony passive filter (only valid when pddot ~ 0).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    k_R: float = Field(default=1.0, gt=0.0, description="attitude innovation gain [1/s]")
+    k_v: float = Field(default=0.3, ge=0.0, description="velocity-error gain [1/s]")
+    k_pv: float = Field(default=1.0, ge=0.0, description="position-error gain on velocity [1/s^2]")
+    k_p: float = Field(default=1.0, ge=0.0, description="position-error gain on position [1/s]")
+    k_b: float = Field(default=0.02, ge=0.0, description="gyro-bias gain [1/s]")
+    k_ba: float = Field(default=0.0, ge=0.0, description="accelerometer-bias gain [1/s^2]")
+    reference: Literal["gnss", "gravity"] = "gnss"
+    reorthonormalize_every: int = Field(default=200, ge=1, description="IMU ticks between SVD projections")
+
+    @model_validator(mode="after")
+    def _position_loop_hurwitz(self) -> EstimatorConfig:
+        if not (self.k_p + self.k_v > 0.0 and self.k_p * self.k_v + self.k_pv > 0.0):
+            raise ValueError(
+                "k_p, k_v, k_pv: s^2 + (k_p + k_v) s + (k_p k_v + k_pv) must be Hurwitz "
+                f"(got k_p={self.k_p}, k_v={self.k_v}, k_pv={self.k_pv})"
+            )
+        return self
+
+
+class AttitudeObserver:
+    """R_hat (base to world) and gyro bias b_hat [rad/s, body]: (1a), (1b), (1f) in discrete form."""
+
+    def __init__(
+        self, k_R: float, k_b: float, rotation0: ArrayLike, gyro_bias0: ArrayLike, reorthonormalize_every: int
+    ) -> None:
+        self.k_R = k_R
+        self.k_b = k_b
+        self._r = np.array(rotation0, dtype=float)
+        self._b = np.array(gyro_bias0, dtype=float)
+        self._every = reorthonormalize_every
+        self._ticks = 0
+
+    @property
+    def rotation(self) -> Matrix:
+        """R_hat, base to world."""
+        return self._r.copy()
+
+    @property
+    def gyro_bias(self) -> Vector:
+        """b_hat [rad/s, body]."""
+        return self._b.copy()
+
+    def propagate(self, gyro: ArrayLike, dt: float) -> None:
+        """``R_hat <- R_hat Exp((w_m - b_hat) dt)``; SVD re-orthonormalisation every N ticks (§1.3)."""
+        self._r = self._r @ so3_exp((np.asarray(gyro, dtype=float) - self._b) * dt)
+        self._ticks += 1
+        if self._ticks % self._every == 0:
+            u, _, vt = np.linalg.svd(self._r)
+            self._r = u @ vt
+
+    def correct(self, specific_force_body: ArrayLike, reference_world: ArrayLike, period: float) -> Vector:
+        """Apply (1f) once for a sample period T_G [s]; return sigma_R [rad/s, body].
+
+        ``sigma = k_R (a_m/|a_m|) x (R_hat^T a_ref/|a_ref|)``, ``R_hat <- R_hat Exp(T_G sigma)``,
+        ``b_hat <- b_hat - T_G k_b Pi sigma``. ``a_ref`` is a_I_hat (world, m/s^2). Skipped (sigma = 0) when
+        either norm is below :data:`ACCEL_NORM_GUARD`. (Pi = I - a a^T would leave sigma unchanged, since
+        sigma is orthogonal to a_m; Pi = diag(1, 1, 0) freezes the body-z bias.)
+        """
+        a_m = np.asarray(specific_force_body, dtype=float)
+        a_ref = self._r.T @ np.asarray(reference_world, dtype=float)
+        n_m, n_ref = float(np.linalg.norm(a_m)), float(np.linalg.norm(a_ref))
+        if n_m <= ACCEL_NORM_GUARD or n_ref <= ACCEL_NORM_GUARD:
+            return np.zeros(3)
+        sigma = self.k_R * np.cross(a_m / n_m, a_ref / n_ref)
+        self._r = self._r @ so3_exp(period * sigma)
+        self._b = self._b - period * self.k_b * (_BIAS_PROJECTION @ sigma)
+        return sigma
+
+
+class NavigationFilter:
+    """Multi-rate navigation filter: predict every IMU tick, correct at every GNSS fix (METHODS.md §1.3).
+
+    Composes :class:`AttitudeObserver` (R_hat, b_hat) and :class:`PositionVelocityFilter` (p_hat, v_hat), which
+    share delta_v through (1e), plus an optional accelerometer bias ba_hat (gain k_ba).
+
+    Contract: the filter is built at the time t_0 of the first GNSS fix, with ``rotation0`` the true initial
+    attitude (yaw is unobservable) and ``position0``/``velocity0`` that fix. Then call :meth:`step` at every IMU
+    tick from t_0 on, passing the GNSS fix of that tick when there is one. Each IMU sample is held over the
+    following period (zero-order hold), so after a step the estimate refers to the time of that step's
+    samples and the GNSS correction is time-aligned.
+    """
+
+    def __init__(
+        self,
+        config: EstimatorConfig,
+        imu_rate_hz: float,
+        gnss_rate_hz: float,
+        rotation0: ArrayLike,
+        position0: ArrayLike,
+        velocity0: ArrayLike,
+        gyro_bias0: ArrayLike | None = None,
+        accel_bias0: ArrayLike | None = None,
+    ) -> None:
+        self.config = config
+        self.dt: float = 1.0 / imu_rate_hz
+        self.gnss_period: float = 1.0 / gnss_rate_hz
+        for name in ("k_R", "k_v", "k_pv", "k_p", "k_b", "k_ba"):
+            if getattr(config, name) * self.gnss_period >= 1.0:
+                raise ValueError(
+                    f"{name} * T_G = {getattr(config, name) * self.gnss_period:.3g} >= 1: the discrete GNSS "
+                    "correction needs k T_G << 1 (METHODS.md §1.3)"
+                )
+        self.attitude = AttitudeObserver(
+            config.k_R,
+            config.k_b,
+            rotation0,
+            np.zeros(3) if gyro_bias0 is None else gyro_bias0,
+            config.reorthonormalize_every,
+        )
+        self.translation = PositionVelocityFilter(config.k_p, config.k_v, config.k_pv, position0, velocity0)
+        self._ba = np.zeros(3) if accel_bias0 is None else np.array(accel_bias0, dtype=float)
+        self._a_m: Vector | None = None
+        self._w_m: Vector | None = None
+
+    # Outputs -------------------------------------------------------------------------------------------------
+    @property
+    def rotation(self) -> Matrix:
+        """R_hat, base to world."""
+        return self.attitude.rotation
+
+    @property
+    def angular_velocity(self) -> Vector:
+        """omega_hat = w_m - b_hat [rad/s, body] of the latest gyro sample."""
+        return self._latest()[1] - self.attitude.gyro_bias
+
+    @property
+    def position(self) -> Vector:
+        """p_hat [m, world]."""
+        return self.translation.position
+
+    @property
+    def velocity(self) -> Vector:
+        """v_hat [m/s, world]."""
+        return self.translation.velocity
+
+    @property
+    def gyro_bias(self) -> Vector:
+        """b_hat [rad/s, body]."""
+        return self.attitude.gyro_bias
+
+    @property
+    def accel_bias(self) -> Vector:
+        """ba_hat [m/s^2, body]."""
+        return self._ba.copy()
+
+    @property
+    def specific_force(self) -> Vector:
+        """Latest a_m = -(MATLAB accelerometer reading) [m/s^2, body]."""
+        return self._latest()[0].copy()
+
+    # Updates -------------------------------------------------------------------------------------------------
+    def _latest(self) -> tuple[Vector, Vector]:
+        if self._a_m is None or self._w_m is None:
+            raise RuntimeError("NavigationFilter: no IMU sample yet; call update_imu()/step() first")
+        return self._a_m, self._w_m
+
+    def update_imu(self, accel_reading: ArrayLike, gyro_reading: ArrayLike) -> None:
+        """Advance one IMU period with the previous sample, then store this one (METHODS.md §1.3).
+
+        Args:
+            accel_reading: accelerometer output in MATLAB sign, -(specific force) [m/s^2, body].
+            gyro_reading: gyroscope output [rad/s, body].
+        """
+        if self._a_m is not None and self._w_m is not None:
+            a_w = self.attitude.rotation @ (self._a_m - self._ba) - GRAVITY * E3
+            self.translation.propagate(a_w, self.dt)
+            self.attitude.propagate(self._w_m, self.dt)
+        self._a_m = specific_force(accel_reading)
+        self._w_m = np.array(gyro_reading, dtype=float)
+
+    def update_gnss(self, position_fix: ArrayLike, velocity_fix: ArrayLike) -> None:
+        """Sample-and-correct with the GNSS fix (p_G [m], v_G [m/s], world ENU) of the latest IMU tick."""
+        a_m, _ = self._latest()
+        r_hat = self.attitude.rotation
+        innovation = self.translation.correct(position_fix, velocity_fix, self.gnss_period)
+        if self.config.reference == "gnss":
+            a_ref = r_hat @ (a_m - self._ba) + innovation.velocity_correction  # (1e)
+        else:
+            a_ref = GRAVITY * E3
+        self.attitude.correct(a_m - self._ba, a_ref, self.gnss_period)
+        self._ba = self._ba - self.gnss_period * self.config.k_ba * (r_hat.T @ innovation.position_error)
+
+    def step(
+        self,
+        accel_reading: ArrayLike,
+        gyro_reading: ArrayLike,
+        gnss_fix: tuple[ArrayLike, ArrayLike] | None = None,
+    ) -> None:
+        """One IMU tick: :meth:`update_imu`, then :meth:`update_gnss` if a fix ``(p_G, v_G)`` arrived."""
+        self.update_imu(accel_reading, gyro_reading)
+        if gnss_fix is not None:
+            self.update_gnss(*gnss_fix)

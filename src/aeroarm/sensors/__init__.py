@@ -1,0 +1,32 @@
+"""Sensor models: MATLAB-style IMU and GNSS, joint encoders and the joint-velocity filter (METHODS.md §2)."""
+
+from aeroarm.sensors.config import (
+    AccelerometerParams,
+    EncoderConfig,
+    GNSSConfig,
+    GyroscopeParams,
+    IMUConfig,
+    JointVelocityFilterConfig,
+    TriadParams,
+    check_rates,
+)
+from aeroarm.sensors.encoders import Encoder, JointVelocityFilter, quantize
+from aeroarm.sensors.gnss import GNSS
+from aeroarm.sensors.imu import IMU, specific_force
+
+__all__ = [
+    "AccelerometerParams",
+    "Encoder",
+    "EncoderConfig",
+    "GNSS",
+    "GNSSConfig",
+    "GyroscopeParams",
+    "IMU",
+    "IMUConfig",
+    "JointVelocityFilter",
+    "JointVelocityFilterConfig",
+    "TriadParams",
+    "check_rates",
+    "quantize",
+    "specific_force",
+]

@@ -1,0 +1,138 @@
+"""Sensor configuration models (pydantic v2, ``extra="forbid"``).
+
+Defaults are the paper's sensor set: TDK ICM-42688-P IMU (paper table ``tab:imu_params``), u-blox ZED-F9P
+RTK-GNSS at 10 Hz, 12-bit absolute joint encoders. Property names follow MATLAB's ``accelparams``,
+``gyroparams`` and ``gpsSensor`` (METHODS.md §2.2, §2.4) in snake case. SI units throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+Vec3 = tuple[float, float, float]
+Mat3 = tuple[Vec3, Vec3, Vec3]
+
+_IDENTITY_PERCENT: Mat3 = ((100.0, 0.0, 0.0), (0.0, 100.0, 0.0), (0.0, 0.0, 100.0))
+
+
+class TriadParams(BaseModel):
+    """Noise and bulk-error parameters of one sensor triad (MATLAB ``accelparams``/``gyroparams``).
+
+    Units are those of the measured quantity ``u`` (m/s^2 for the accelerometer, rad/s for the gyroscope).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    measurement_range: float = Field(default=math.inf, gt=0.0, description="saturation |y| <= range [u]")
+    resolution: float = Field(default=0.0, ge=0.0, description="quantisation step [u/LSB]; 0 disables it")
+    constant_bias: Vec3 = (0.0, 0.0, 0.0)
+    axes_misalignment: Mat3 = Field(
+        default=_IDENTITY_PERCENT, description="MATLAB AxesMisalignment [%]; Gain = AxesMisalignment/100"
+    )
+    noise_density: float = Field(default=0.0, ge=0.0, description="white-noise density [u/sqrt(Hz)]")
+    bias_instability: float = Field(default=0.0, ge=0.0, description="bias-instability drive std [u]")
+    bias_instability_numerator: tuple[float, ...] = Field(default=(1.0,), min_length=1)
+    bias_instability_denominator: tuple[float, ...] = Field(default=(1.0, -0.5), min_length=1)
+    random_walk: float = Field(default=0.0, ge=0.0, description="rate random walk [u*sqrt(Hz)]")
+    noise_type: Literal["double-sided", "single-sided"] = "double-sided"
+
+    @field_validator("bias_instability_denominator")
+    @classmethod
+    def _leading_coefficient_nonzero(cls, den: tuple[float, ...]) -> tuple[float, ...]:
+        if den[0] == 0.0:
+            raise ValueError("bias_instability_denominator[0] must be nonzero (filter normalises by it)")
+        return den
+
+
+class AccelerometerParams(TriadParams):
+    """Accelerometer triad [m/s^2]; defaults: paper table (ICM-42688-P, METHODS.md §2.2)."""
+
+    measurement_range: float = Field(default=156.9064, gt=0.0)
+    resolution: float = Field(default=0.004787, ge=0.0)
+    noise_density: float = Field(default=6.86e-4, ge=0.0)
+    bias_instability: float = Field(default=1.0e-3, ge=0.0)
+
+
+class GyroscopeParams(TriadParams):
+    """Gyroscope triad [rad/s]; defaults: paper table (ICM-42688-P, METHODS.md §2.2)."""
+
+    measurement_range: float = Field(default=34.9066, gt=0.0)
+    resolution: float = Field(default=0.001065, ge=0.0)
+    noise_density: float = Field(default=4.89e-5, ge=0.0)
+    bias_instability: float = Field(default=2.0e-4, ge=0.0)
+
+
+class IMUConfig(BaseModel):
+    """6-axis IMU: sample rate, the two triads and the mount position in the base (FLU) frame [m].
+
+    The sensor axes are aligned with the base axes.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    rate_hz: float = Field(default=200.0, gt=0.0)
+    accelerometer: AccelerometerParams = AccelerometerParams()
+    gyroscope: GyroscopeParams = GyroscopeParams()
+    mount_position: Vec3 = (0.0, 0.0, 0.0)
+
+
+class GNSSConfig(BaseModel):
+    """GNSS receiver (MATLAB ``gpsSensor``, local ENU output); defaults: the paper's RTK-GNSS.
+
+    ``model="matlab"``: Gauss-Markov position error and speed/course velocity error (METHODS.md §2.4).
+    ``model="gaussian"``: white position and velocity noise with the same standard deviations.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    rate_hz: float = Field(default=10.0, gt=0.0)
+    horizontal_position_accuracy: float = Field(default=0.02, ge=0.0, description="1-sigma [m]")
+    vertical_position_accuracy: float = Field(default=0.02, ge=0.0, description="1-sigma [m]")
+    velocity_accuracy: float = Field(default=0.05, ge=0.0, description="1-sigma [m/s]")
+    decay_factor: float = Field(default=0.999, ge=0.0, le=1.0, description="Gauss-Markov pole (matlab model)")
+    model: Literal["matlab", "gaussian"] = "matlab"
+
+
+class EncoderConfig(BaseModel):
+    """Absolute joint encoder: quantisation step 2*pi / 2**bits [rad]."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    bits: int = Field(default=12, ge=1)
+
+
+class JointVelocityFilterConfig(BaseModel):
+    """First-order low-pass after the finite difference (METHODS.md §2.5); 0 means no filtering."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    time_constant_s: float = Field(default=0.02, ge=0.0)
+
+
+def _is_integer_ratio(numerator: float, denominator: float) -> bool:
+    ratio = numerator / denominator
+    return ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio
+
+
+def check_rates(imu: IMUConfig, gnss: GNSSConfig, control_rate_hz: float) -> None:
+    """Check the multi-rate schedule (DESIGN.md §4); raise ValueError naming the offending field.
+
+    The estimator applies a GNSS correction every ``imu.rate_hz / gnss.rate_hz`` IMU ticks, so that ratio must
+    be an integer; the controller reads the latest estimate, so the IMU and control rates must be integer
+    multiples of one another.
+    """
+    if not control_rate_hz > 0.0:
+        raise ValueError(f"control_rate_hz must be > 0, got {control_rate_hz}")
+    if not _is_integer_ratio(imu.rate_hz, gnss.rate_hz):
+        raise ValueError(
+            f"gnss.rate_hz ({gnss.rate_hz} Hz) must divide imu.rate_hz ({imu.rate_hz} Hz) "
+            f"to an integer ratio, got {imu.rate_hz / gnss.rate_hz:.6g}"
+        )
+    if not (_is_integer_ratio(imu.rate_hz, control_rate_hz) or _is_integer_ratio(control_rate_hz, imu.rate_hz)):
+        raise ValueError(
+            f"imu.rate_hz ({imu.rate_hz} Hz) and control_rate_hz ({control_rate_hz} Hz) "
+            "must be integer multiples of one another"
+        )
