@@ -77,3 +77,36 @@ def test_missing_file_exit_2(tmp_path: Path) -> None:
     result = run_cli("model", "check", str(tmp_path / "nothing.yaml"))
     assert result.returncode == 2
     assert result.stderr.strip().count("\n") == 0 and "nothing.yaml: file not found" in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("override", "field"),
+    [
+        ("controller.gains.kp_base=[1, 2]", "controller.gains.kp_base"),
+        ("controller.weights.ee=[-1, 1, 1]", "controller.weights.ee"),
+        ("controller.solver=osqp", "controller.solver"),
+        ("controller.regularisation.weight_joints=0", "controller.regularisation.weight_joints"),
+        ("duration_s=-1", "duration_s"),
+        ("controller.gain=3", "controller.gain: unknown key"),
+    ],
+)
+def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:
+    out = tmp_path / "run"
+    result = run_cli("run", "s1-setpoint", "--set", override, "--out", str(out))
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and "Traceback" not in result.stderr
+    assert not out.exists()
+
+
+def test_run_writes_outputs_and_json(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    result = run_cli("run", "s1-setpoint", "--set", "duration_s=1", "--out", str(out), "--json")
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads(result.stdout.strip().splitlines()[-1])
+    assert metrics["status"] == "ok" and metrics["scenario"] == "s1-setpoint"
+    for key in ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "qp", "violations",
+                "extremes", "wall_time_s", "real_time_factor", "control_step_us"):
+        assert key in metrics
+    assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "log.h5", "metrics.json"]
+    assert json.loads((out / "metrics.json").read_text()) == metrics

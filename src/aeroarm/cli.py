@@ -32,6 +32,72 @@ def _model_check(args: argparse.Namespace) -> int:
     return EXIT_OK if report.ok else EXIT_FAILED
 
 
+def _run(args: argparse.Namespace) -> int:
+    import os
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from aeroarm.io.log import write_log
+    from aeroarm.sim.metrics import compute_metrics
+    from aeroarm.sim.runner import build, run
+    from aeroarm.sim.scenario import load_scenario, scenario_yaml
+
+    overrides = list(args.set or [])
+    if args.seed is not None:
+        overrides.append(f"seed={args.seed}")
+    scenario = load_scenario(args.scenario, overrides)
+    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    truth, _, _, _ = build(scenario)  # validates the robot before anything is written
+    log = run(scenario, progress=_progress(scenario.duration_s, quiet=args.quiet))
+    metrics = compute_metrics(scenario, truth, log)
+    # Write into a temporary sibling folder, then move it into place: never a half-written run directory.
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
+    try:
+        config = scenario_yaml(scenario)
+        (staging / "config.yaml").write_text(config)
+        write_log(staging / "log.h5", log, config, scenario.seed)
+        (staging / "metrics.json").write_text(json.dumps(metrics, indent=2))
+        if out.exists():
+            shutil.rmtree(out)
+        os.replace(staging, out)
+    finally:
+        if staging.exists():
+            shutil.rmtree(staging)
+    if args.json:
+        print(json.dumps(metrics))
+    else:
+        print(f"{scenario.name}: {metrics['status']} {metrics['cause']}".rstrip())
+        print("  rmse base [mm]      " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_base_m"]))
+        print("  rmse ee (base) [mm] " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_ee_base_m"]))
+        print(f"  mean |yaw error|    {metrics['mean_abs_yaw_error_rad']:.4f} rad")
+        print(f"  violations          {metrics['violations']}")
+        print(f"  written to          {out}")
+    if metrics["status"] != "ok":
+        print(f"aeroarm: simulation {metrics['status']}: {metrics['cause']}", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+def _progress(duration: float, quiet: bool) -> Callable[[float], None] | None:
+    """A rich progress bar on a terminal (None when quiet or not a terminal)."""
+    if quiet or not sys.stderr.isatty():
+        return None
+    from rich.progress import Progress
+
+    bar = Progress(transient=True)
+    task = bar.add_task("simulating", total=duration)
+    bar.start()
+
+    def update(t: float) -> None:
+        bar.update(task, completed=t)
+        if t >= duration - 1e-9:
+            bar.stop()
+
+    return update
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="aeroarm", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -44,6 +110,15 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--states", type=int, default=100, help="number of random states (default 100)")
     check.add_argument("--seed", type=int, default=0, help="seed of the random states")
     check.set_defaults(handler=_model_check)
+
+    run = commands.add_parser("run", help="run a scenario (bundled name or YAML file)")
+    run.add_argument("scenario", help="s1-setpoint, s2-tracking or a scenario YAML")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a field, e.g. controller.integral=false")
+    run.add_argument("--seed", type=int, default=None, help="seed of every random draw")
+    run.add_argument("--out", default=None, help="run directory (default runs/NAME)")
+    run.add_argument("--json", action="store_true", help="print metrics JSON as the last line of stdout")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(handler=_run)
     return parser
 
 

@@ -30,7 +30,7 @@ from aeroarm.control.tasks import (
     yaw_vector_task,
 )
 from aeroarm.conventions import Vector
-from aeroarm.model.dynamics import ControllerModel
+from aeroarm.model.dynamics import ControllerModel, ModelTerms
 from aeroarm.reference.tasks import TaskSample
 from aeroarm.robot.allocation import Allocation
 from aeroarm.state import RobotState
@@ -54,6 +54,15 @@ class Command:
     qp_solve_time_us: float
     active_rows: tuple[str, ...]
     fallback: int
+
+
+@dataclass(frozen=True)
+class StepProblem:
+    problem: QPProblem
+    terms: ModelTerms
+    force: AffineForce
+    tasks: tuple[TaskRows, ...]
+    integral_velocity_error: Vector
 
 
 class WholeBodyController:
@@ -97,7 +106,8 @@ class WholeBodyController:
         if self.integral is not None:
             self.integral.reset(state.nu)
 
-    def step(self, state: RobotState, ref: TaskSample) -> Command:
+    def build_problem(self, state: RobotState, ref: TaskSample) -> StepProblem:
+        """The QP of one control step, with everything the command needs (integral force evaluated once)."""
         cfg = self.config
         g = cfg.gains
         w = cfg.weights
@@ -134,6 +144,14 @@ class WholeBodyController:
                 ("joint_position", *self.joint_position.rows(state.q, state.dq)),
             ],
         )
+        return StepProblem(problem, terms, force, tasks, s)
+
+    def step(self, state: RobotState, ref: TaskSample) -> Command:
+        """One control step: solve, apply u = M nu_dot_r + h, allocate, then integrate nu_r."""
+        built = self.build_problem(state, ref)
+        problem, terms, force, tasks, s = built.problem, built.terms, built.force, built.tasks, built.integral_velocity_error
+        bias = force.bias
+        airframe = self.airframe
         solution, fallback = self._solve(problem)
         if solution.x is not None:
             nu_dot_r = solution.x
@@ -149,6 +167,8 @@ class WholeBodyController:
             unclipped = AffineForce(terms.mass, u, state.rotation)
             thrusts = np.clip(rotor_thrust_map(self.allocation, unclipped) @ u, airframe.thrust_min, airframe.thrust_max)
             torques = np.clip(u[6:], -self.torque_max, self.torque_max)
+            wrench = self.allocation.wrench(thrusts)  # what the rotors really apply: [f_z; tau_b]
+            u = np.concatenate([wrench[0] * state.rotation[:, 2], wrench[1:4], torques])
             active = ()
             if self.integral is not None:
                 self.integral.reset(state.nu)

@@ -145,9 +145,14 @@ class TaskReference:
         )
 
     @classmethod
+    def hover(cls, ee_home: ArrayLike) -> TaskReference:
+        """Hold base (0, 0, 1) m, yaw 0 and the end effector at ``ee_home`` (base frame) [m]."""
+        return cls(QuinticTrajectory((0.0, 0.0, 1.0)), YawTrajectory(0.0), QuinticTrajectory(ee_home))
+
+    @classmethod
     def bundled(cls, name: str, ee_home: ArrayLike) -> TaskReference:
-        """The reference of a bundled scenario by name (``s1-setpoint`` or ``s2-tracking``)."""
-        constructors = {"s1-setpoint": cls.s1_setpoint, "s2-tracking": cls.s2_tracking}
+        """The reference of a bundled scenario by name (``hover``, ``s1-setpoint`` or ``s2-tracking``)."""
+        constructors = {"hover": cls.hover, "s1-setpoint": cls.s1_setpoint, "s2-tracking": cls.s2_tracking}
         if name not in constructors:
             raise ValueError(f"unknown reference {name!r}; known: {', '.join(constructors)}")
         return constructors[name](ee_home)

@@ -8,6 +8,7 @@ its time and cause.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,7 +17,7 @@ import numpy as np
 
 from aeroarm.control.wbc import Command, WholeBodyController
 from aeroarm.conventions import E3, rot_z
-from aeroarm.errors import SimulationError
+from aeroarm.errors import InputError, SimulationError
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState
 from aeroarm.reference.tasks import TaskReference
@@ -67,6 +68,16 @@ def divergence(truth: PlantState) -> str | None:
 def build(scenario: Scenario) -> tuple[RobotDescription, RobotDescription, TaskReference, RobotState]:
     """True description, controller-model description, reference and initial state of a scenario."""
     truth = load_robot(scenario.robot)
+    overrides = scenario.actuators
+    airframe = truth.airframe
+    if overrides.thrust_range is not None:
+        low, high = overrides.thrust_range
+        if not 0.0 <= low < high:
+            raise InputError(f"actuators.thrust_range: expected [min, max] with 0 <= min < max, got [{low}, {high}]")
+        airframe = dataclasses.replace(airframe, thrust_min=low, thrust_max=high)
+    if overrides.motor_time_constant is not None:
+        airframe = dataclasses.replace(airframe, motor_time_constant=overrides.motor_time_constant)
+    truth = dataclasses.replace(truth, airframe=airframe)
     u = scenario.uncertainty
     model = (
         perturb(truth, u.links, u.mass_scale, u.inertia_scale, u.drop_products_of_inertia) if u.enabled else truth

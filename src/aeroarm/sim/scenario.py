@@ -27,6 +27,14 @@ class Uncertainty(BaseModel):
     drop_products_of_inertia: bool = True
 
 
+class ActuatorOverrides(BaseModel):
+    """Changes to the robot's airframe for this scenario (plant and model alike); null keeps the robot's."""
+
+    model_config = ConfigDict(extra="forbid")
+    thrust_range: tuple[float, float] | None = None
+    motor_time_constant: float | None = Field(None, gt=0.0)
+
+
 class Rates(BaseModel):
     model_config = ConfigDict(extra="forbid")
     physics_hz: float = Field(1000.0, gt=0.0)
@@ -46,12 +54,13 @@ class Scenario(BaseModel):
     model_config = ConfigDict(extra="forbid")
     name: str
     robot: str = "default"
-    reference: Literal["s1-setpoint", "s2-tracking"]
+    reference: Literal["hover", "s1-setpoint", "s2-tracking"]
     duration_s: float = Field(gt=0.0)
     seed: int = 0
     integrator: Literal["rk4", "euler", "implicitfast"] = "rk4"
     initial: InitialState = InitialState()
     uncertainty: Uncertainty = Uncertainty()
+    actuators: ActuatorOverrides = ActuatorOverrides()
     rates: Rates = Rates()
     controller: ControllerConfig = ControllerConfig()
 

@@ -1,0 +1,1 @@
+"""Run outputs: HDF5 logs (figures and reports follow)."""

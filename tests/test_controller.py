@@ -1,0 +1,164 @@
+"""The paper's controller: applied-command constraints, solvers, saturation, closed loop (issue: controller)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from aeroarm.conventions import rot_z, so3_exp
+from aeroarm.control.config import ControllerConfig
+from aeroarm.control.qp import DaqpSolver, QuadprogSolver
+from aeroarm.control.wbc import WholeBodyController
+from aeroarm.model import ControllerModel
+from aeroarm.plant import MujocoPlant
+from aeroarm.reference.quintic import QuinticTrajectory
+from aeroarm.reference.tasks import TaskReference, YawTrajectory
+from aeroarm.sim.metrics import compute_metrics
+from aeroarm.sim.runner import build, run
+from aeroarm.sim.scenario import load_scenario
+from aeroarm.state import RobotState
+
+DT = 5e-3
+
+
+def random_flight_state(robot, rng) -> RobotState:
+    low, high = robot.q_min * 0.8, robot.q_max * 0.8
+    return RobotState(
+        position=rng.uniform(-1, 1, 3) + [0, 0, 1],
+        rotation=rot_z(rng.uniform(-np.pi, np.pi)) @ so3_exp(np.r_[rng.normal(0, 0.15, 2), 0.0]),
+        nu=np.r_[rng.normal(0, 0.5, 3), rng.normal(0, 0.5, 3), rng.normal(0, 0.5, robot.n_joints)],
+        q=rng.uniform(low, high),
+    )
+
+
+def random_reference(robot, rng, ee_home) -> TaskReference:
+    """Held set-points near the state: random task errors, hence random Xddot*."""
+    return TaskReference(
+        QuinticTrajectory(rng.uniform(-1, 1, 3) + [0, 0, 1]),
+        YawTrajectory(rng.uniform(-np.pi, np.pi)),
+        QuinticTrajectory(ee_home + rng.normal(0, 0.03, 3)),
+    )
+
+
+@pytest.fixture(scope="module")
+def ee_home(robot):
+    return ControllerModel(robot).arm_kinematics(robot.airframe.home_posture, np.zeros(5))[0]
+
+
+def test_applied_command_meets_every_limit_on_200_random_states(robot, ee_home) -> None:
+    rng = np.random.default_rng(3)
+    controller = WholeBodyController(ControllerModel(robot), ControllerConfig(), DT)
+    fallbacks = 0
+    for _ in range(200):
+        state = random_flight_state(robot, rng)
+        controller.reset(state)
+        command = controller.step(state, random_reference(robot, rng, ee_home).at(0.0))
+        body_force = state.rotation.T @ command.generalised_force[0:3]
+        assert np.abs(body_force[0:2]).max() <= 1e-8
+        assert command.thrusts.min() >= robot.airframe.thrust_min - 1e-6
+        assert command.thrusts.max() <= robot.airframe.thrust_max + 1e-6
+        assert np.all(np.abs(command.joint_torques) <= robot.torque_max + 1e-6)
+        # The rotors realise exactly the commanded thrust and body torque.
+        wrench = controller.allocation.wrench(command.thrusts)
+        np.testing.assert_allclose(wrench[0], body_force[2], atol=1e-9)
+        np.testing.assert_allclose(wrench[1:4], command.generalised_force[3:6], atol=1e-9)
+        fallbacks += command.fallback > 0
+    assert fallbacks < 20
+
+
+def test_daqp_and_quadprog_agree(robot, ee_home) -> None:
+    rng = np.random.default_rng(4)
+    controller = WholeBodyController(ControllerModel(robot), ControllerConfig(), DT)
+    daqp, quadprog = DaqpSolver(), QuadprogSolver()
+    compared = 0
+    for _ in range(50):
+        state = random_flight_state(robot, rng)
+        controller.reset(state)
+        problem = controller.build_problem(state, random_reference(robot, rng, ee_home).at(0.0)).problem
+        a, b = daqp.solve(problem), quadprog.solve(problem)
+        if a.ok and b.ok:
+            np.testing.assert_allclose(a.x, b.x, atol=1e-6, rtol=1e-6)
+            compared += 1
+    assert compared >= 45
+
+
+def test_lowered_thrust_limit_becomes_active(robot, ee_home) -> None:
+    """F_max = 6 N: the unconstrained optimum violates it, the constrained one meets it with an active row."""
+    low = dataclasses.replace(robot, airframe=dataclasses.replace(robot.airframe, thrust_max=6.0))
+    controller = WholeBodyController(ControllerModel(low), ControllerConfig(), DT)
+    state = RobotState(np.array([0.0, 0.0, 1.0]), np.eye(3), np.zeros(11), robot.airframe.home_posture)
+    reference = TaskReference(QuinticTrajectory([0.5, 0.0, 2.0]), YawTrajectory(0.0), QuinticTrajectory(ee_home))
+    controller.reset(state)
+    built = controller.build_problem(state, reference.at(0.0))
+    thrust_map = controller.allocation.inverse @ built.force.thrust_and_torque_map()
+
+    def thrusts(x):
+        return thrust_map @ (built.terms.mass @ x + built.force.bias)
+
+    free = DaqpSolver().solve(built.problem.without("thrust"))
+    bounded = DaqpSolver().solve(built.problem)
+    assert thrusts(free.x).max() > 6.0 + 1e-3
+    assert thrusts(bounded.x).max() <= 6.0 + 1e-6
+    assert "thrust" in built.problem.active_rows(bounded.x)
+
+
+def test_stress_lowered_thrust_limit_stays_finite_and_bounded() -> None:
+    scenario = load_scenario("s1-setpoint", ["actuators.thrust_range=[0, 6]", "duration_s=8"])
+    robot = build(scenario)[0]
+    log = run(scenario)
+    metrics = compute_metrics(scenario, robot, log)
+    assert log.status in ("ok", "diverged")
+    thrusts, torques = log.arrays["thrusts"], log.arrays["joint_torques"]
+    assert np.all(np.isfinite(thrusts)) and np.all(np.isfinite(torques))
+    assert thrusts.max() <= 6.0 + 1e-6 and thrusts.min() >= -1e-6
+    assert np.all(np.abs(torques) <= robot.torque_max + 1e-6)
+    assert metrics["violations"]["thrust"] == 0
+
+
+def test_nominal_hover_holds_within_a_millimetre() -> None:
+    scenario = load_scenario("s1-setpoint", ["reference=hover", "duration_s=10", "uncertainty.enabled=false"])
+    log = run(scenario)
+    assert log.status == "ok"
+    a = log.arrays
+    assert np.abs(a["ref_base_position"] - a["base_position"]).max() <= 1e-3
+    assert np.abs(a["ref_ee_position_base"] - a["ee_position_base"]).max() <= 1e-3
+
+
+def test_paper_uncertainty_integral_removes_the_steady_state_offset() -> None:
+    results = {}
+    for integral in (True, False):
+        scenario = load_scenario("s1-setpoint", [f"controller.integral={str(integral).lower()}"])
+        log = run(scenario)
+        results[integral] = compute_metrics(scenario, build(scenario)[0], log)
+        assert results[integral]["status"] == "ok"
+        assert results[integral]["violations"] == {"thrust": 0, "joint_torque": 0, "joint_position": 0}
+    with_i, without = results[True], results[False]
+    assert with_i["final_base_error_m"] <= 2e-3
+    assert with_i["final_ee_error_m"] <= 2e-3
+    assert with_i["final_yaw_error_rad"] <= 2e-3
+    assert without["final_base_error_m"] >= 5 * max(with_i["final_base_error_m"], 1e-4)
+    assert without["final_ee_error_m"] >= 5 * max(with_i["final_ee_error_m"], 1e-4)
+
+
+def test_passivity_velocity_error_decays_at_the_gain_rate(robot, ee_home) -> None:
+    """T5.4: exact model, no damping, s(0) != 0: ||s||_M decays at >= 9.5 1/s."""
+    exact = dataclasses.replace(robot, airframe=dataclasses.replace(robot.airframe, joint_damping=np.zeros(5)))
+    model = ControllerModel(exact)
+    plant = MujocoPlant(exact)
+    controller = WholeBodyController(model, ControllerConfig(), DT)
+    state = RobotState(np.array([0.0, 0.0, 1.0]), np.eye(3), np.zeros(11), robot.airframe.home_posture)
+    truth = plant.reset(state)
+    controller.reset(state)
+    controller.integral.reference_velocity = np.r_[0.02, -0.02, 0.03, 0.02, -0.02, 0.01, 0.05, -0.05, 0.04, 0.05, -0.05]
+    reference = TaskReference.hover(ee_home)
+    norms = []
+    for k in range(60):
+        command = controller.step(truth.robot, reference.at(k * DT))
+        s = command.integral_velocity_error
+        norms.append(np.sqrt(s @ model.evaluate(truth.robot).mass @ s))
+        truth = plant.step(command.thrusts, command.joint_torques, 5)
+    times = DT * np.arange(len(norms))
+    rate = -np.polyfit(times[:40], np.log(norms[:40]), 1)[0]
+    assert rate >= 9.5
