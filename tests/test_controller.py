@@ -104,17 +104,22 @@ def test_lowered_thrust_limit_becomes_active(robot, ee_home) -> None:
     assert "thrust" in built.problem.active_rows(bounded.x)
 
 
-def test_stress_lowered_thrust_limit_stays_finite_and_bounded() -> None:
-    scenario = load_scenario("s1-setpoint", ["actuators.thrust_range=[0, 6]", "duration_s=8"])
+@pytest.mark.parametrize("thrust_max", [6.0, 5.5])
+def test_stress_lowered_thrust_limit_stays_finite_and_bounded(thrust_max: float) -> None:
+    """F_max = 6 N (the issue's stress) and 5.5 N (below the 5.8 N two rotors need to hover with the arm out:
+    saturated for most of the run). Every command finite and within the limits, never absurd."""
+    scenario = load_scenario("s1-setpoint", [f"actuators.thrust_range=[0, {thrust_max}]", "duration_s=8"])
     robot = build(scenario)[0]
     log = run(scenario)
     metrics = compute_metrics(scenario, robot, log)
     assert log.status in ("ok", "diverged")
     thrusts, torques = log.arrays["thrusts"], log.arrays["joint_torques"]
     assert np.all(np.isfinite(thrusts)) and np.all(np.isfinite(torques))
-    assert thrusts.max() <= 6.0 + 1e-6 and thrusts.min() >= -1e-6
+    assert thrusts.max() <= thrust_max + 1e-6 and thrusts.min() >= -1e-6
     assert np.all(np.abs(torques) <= robot.torque_max + 1e-6)
     assert metrics["violations"]["thrust"] == 0
+    if thrust_max < 5.8:
+        assert log.arrays["active_thrust"].sum() > 0  # the thrust rows really worked
 
 
 def test_nominal_hover_holds_within_a_millimetre() -> None:
