@@ -110,3 +110,27 @@ def test_run_writes_outputs_and_json(tmp_path: Path) -> None:
         assert key in metrics
     assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "log.h5", "metrics.json"]
     assert json.loads((out / "metrics.json").read_text()) == metrics
+
+
+def test_same_seed_same_log_and_csv_export(tmp_path: Path) -> None:
+    import h5py
+    import numpy as np
+
+    runs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        result = run_cli("run", "s1-setpoint", "--set", "duration_s=0.5", "--seed", "3", "--out", str(out), "--json")
+        assert result.returncode == 0, result.stderr
+        runs.append(out)
+    with h5py.File(runs[0] / "log.h5") as a, h5py.File(runs[1] / "log.h5") as b:
+        assert set(a) == set(b)
+        for key in a:
+            if not key.endswith("_us"):  # wall-clock timings are measurements, not simulation output
+                np.testing.assert_array_equal(a[key][()], b[key][()])
+        assert a.attrs["seed"] == 3
+    result = run_cli("export", str(runs[0]), "--csv")
+    assert result.returncode == 0, result.stderr
+    thrusts = np.loadtxt(runs[0] / "csv" / "thrusts.csv", delimiter=",", skiprows=1)
+    with h5py.File(runs[0] / "log.h5") as a:
+        np.testing.assert_allclose(thrusts[:, 1:], a["thrusts"][()])
+        np.testing.assert_allclose(thrusts[:, 0], a["time"][()])

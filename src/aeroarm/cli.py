@@ -80,6 +80,21 @@ def _run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _export(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from aeroarm.io.log import export_csv
+
+    run_dir = Path(args.run)
+    log_path = run_dir / "log.h5" if run_dir.is_dir() else run_dir
+    if not log_path.is_file():
+        raise InputError(f"{args.run}: no log.h5 here (expected a run directory or a log file)")
+    out = Path(args.out) if args.out else log_path.parent / "csv"
+    written = export_csv(log_path, out)
+    print(f"wrote {len(written)} CSV files to {out}")
+    return EXIT_OK
+
+
 def _progress(duration: float, quiet: bool) -> Callable[[float], None] | None:
     """A rich progress bar on a terminal (None when quiet or not a terminal)."""
     if quiet or not sys.stderr.isatty():
@@ -119,6 +134,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true", help="print metrics JSON as the last line of stdout")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=_run)
+
+    export = commands.add_parser("export", help="export a run's log for other tools")
+    export.add_argument("run", help="run directory (or its log.h5)")
+    export.add_argument("--csv", action="store_true", required=True, help="write one CSV per logged quantity")
+    export.add_argument("--out", default=None, help="output folder (default RUN/csv)")
+    export.set_defaults(handler=_export)
     return parser
 
 

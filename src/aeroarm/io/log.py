@@ -25,6 +25,26 @@ def write_log(path: Path, log: RunLog, config_yaml: str, seed: int) -> None:
             f.attrs[f"version_{package}"] = version(package)
 
 
+def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
+    """One CSV per logged quantity (time in the first column; vectors and matrices flattened per step)."""
+    import numpy as np
+
+    data = read_log(log_path)
+    time = data["time"]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, values in data.items():
+        if name in ("attrs", "time"):
+            continue
+        flat = np.asarray(values, dtype=float).reshape(len(time), -1)
+        columns = [name] if flat.shape[1] == 1 else [f"{name}_{i}" for i in range(flat.shape[1])]
+        path = out_dir / f"{name}.csv"
+        np.savetxt(path, np.column_stack([time, flat]), delimiter=",", header=",".join(["time", *columns]),
+                   comments="")
+        written.append(path)
+    return written
+
+
 def read_log(path: Path) -> dict:
     with h5py.File(path, "r") as f:
         return {name: f[name][()] for name in f} | {"attrs": dict(f.attrs)}
