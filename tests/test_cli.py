@@ -108,7 +108,12 @@ def test_run_writes_outputs_and_json(tmp_path: Path) -> None:
     for key in ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "qp", "violations",
                 "extremes", "wall_time_s", "real_time_factor", "control_step_us"):
         assert key in metrics
-    assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "log.h5", "metrics.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "figures", "log.h5", "metrics.json"]
+    figures = sorted(p.name for p in (out / "figures").iterdir())
+    assert figures == ["base_position.png", "end_effector.png", "joint_angles.png", "joint_torques.png",
+                       "rotor_thrusts.png", "yaw.png"]
+    for png in (out / "figures").iterdir():
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
     assert json.loads((out / "metrics.json").read_text()) == metrics
 
 

@@ -38,6 +38,7 @@ def _run(args: argparse.Namespace) -> int:
     import tempfile
     from pathlib import Path
 
+    from aeroarm.io.figures import write_figures
     from aeroarm.io.log import write_log
     from aeroarm.sim.metrics import compute_metrics
     from aeroarm.sim.runner import build, run
@@ -59,6 +60,7 @@ def _run(args: argparse.Namespace) -> int:
         (staging / "config.yaml").write_text(config)
         write_log(staging / "log.h5", log, config, scenario.seed)
         (staging / "metrics.json").write_text(json.dumps(metrics, indent=2))
+        write_figures(staging / "figures", log.arrays, truth)
         if out.exists():
             shutil.rmtree(out)
         os.replace(staging, out)
