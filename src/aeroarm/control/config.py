@@ -87,7 +87,7 @@ class ControllerConfig(BaseModel):
     """The paper's whole-body QP controller (Section 3)."""
 
     model_config = ConfigDict(extra="forbid")
-    profile: Literal["paper", "tuned"] = "paper"
+    profile: Literal["paper"] = "paper"  # the "tuned" profile arrives with the reproduction issue
     integral: bool = True
     solver: Literal["daqp", "quadprog"] = "daqp"
     gains: Gains = Gains()
