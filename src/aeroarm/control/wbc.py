@@ -149,14 +149,14 @@ class WholeBodyController:
     def step(self, state: RobotState, ref: TaskSample) -> Command:
         """One control step: solve, apply u = M nu_dot_r + h, allocate, then integrate nu_r."""
         built = self.build_problem(state, ref)
-        problem, terms, force, tasks, s = built.problem, built.terms, built.force, built.tasks, built.integral_velocity_error
-        bias = force.bias
+        problem, terms = built.problem, built.terms
         airframe = self.airframe
+        thrust_map = rotor_thrust_map(self.allocation, built.force)  # depends on R only
         solution, fallback = self._solve(problem)
         if solution.x is not None:
             nu_dot_r = solution.x
-            u = terms.mass @ nu_dot_r + bias
-            thrusts = rotor_thrust_map(self.allocation, force) @ u
+            u = terms.mass @ nu_dot_r + built.force.bias
+            thrusts = thrust_map @ u
             torques = u[6:].copy()
             active = problem.active_rows(nu_dot_r)
         else:
@@ -164,8 +164,7 @@ class WholeBodyController:
             # the integral restarts from the current velocity.
             nu_dot_r = np.zeros_like(state.nu)
             u = terms.coriolis @ state.nu + terms.gravity
-            unclipped = AffineForce(terms.mass, u, state.rotation)
-            thrusts = np.clip(rotor_thrust_map(self.allocation, unclipped) @ u, airframe.thrust_min, airframe.thrust_max)
+            thrusts = np.clip(thrust_map @ u, airframe.thrust_min, airframe.thrust_max)
             torques = np.clip(u[6:], -self.torque_max, self.torque_max)
             wrench = self.allocation.wrench(thrusts)  # what the rotors really apply: [f_z; tau_b]
             u = np.concatenate([wrench[0] * state.rotation[:, 2], wrench[1:4], torques])
@@ -179,8 +178,8 @@ class WholeBodyController:
             joint_torques=torques,
             generalised_force=u,
             nu_dot_r=nu_dot_r,
-            tasks=tasks,
-            integral_velocity_error=s,
+            tasks=built.tasks,
+            integral_velocity_error=built.integral_velocity_error,
             integral_saturated=bool(self.integral is not None and self.integral.saturated),
             qp_status=solution.status,
             qp_iterations=solution.iterations,

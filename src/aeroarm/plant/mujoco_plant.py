@@ -132,7 +132,6 @@ class MujocoPlant:
         self.n_joints = description.n_joints
         self.timestep = timestep
         self._ee_site = self.model.site(EE_SITE).id
-        self._base_body = self.model.body(description.base_link).id
 
     def reset(self, state: RobotState, thrusts: Vector | None = None) -> PlantState:
         """Set the state (and the rotor-lag states, default hover-free zero) and time 0."""

@@ -41,6 +41,7 @@ class RunLog:
     cause: str = ""
     wall_time_s: float = 0.0
     control_step_us: list[float] = field(default_factory=list)
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
 
     def add(self, **values) -> None:
         for key, value in values.items():
