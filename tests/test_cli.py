@@ -88,6 +88,13 @@ def test_missing_file_exit_2(tmp_path: Path) -> None:
         ("controller.regularisation.weight_joints=0", "controller.regularisation.weight_joints"),
         ("duration_s=-1", "duration_s"),
         ("controller.gain=3", "controller.gain: unknown key"),
+        ("duration_s=long", "duration_s"),
+        ("controller.profile=fast", "controller.profile"),
+        ("reference.end_effector.segments.0.target=[0.5, 0, -0.1]",
+         "reference.end_effector.segments.0.target = [0.5, 0.0, -0.1] m (base frame) is not reachable"),
+        ("reference.end_effector.start=[0.0, 0.0, 0.0]", "reference.end_effector.start"),
+        ("reference.yaw.segments.0.t_end=-1", "reference.yaw.segments.0.t_end"),
+        ("reference.base.segments=[{target: [0, 0, 2], t_start: 2, t_end: 1}]", "reference.base.segments.0"),
     ],
 )
 def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:
@@ -127,6 +134,12 @@ def test_same_seed_same_log_and_csv_export(tmp_path: Path) -> None:
         result = run_cli("run", "s1-setpoint", "--set", "duration_s=0.5", "--seed", "3", "--out", str(out), "--json")
         assert result.returncode == 0, result.stderr
         runs.append(out)
+    metrics = [json.loads((run / "metrics.json").read_text()) for run in runs]
+    for m in metrics:  # wall-clock measurements differ between runs by nature
+        for key in ("wall_time_s", "real_time_factor", "control_step_us"):
+            m.pop(key)
+        m["qp"].pop("solve_time_us_median")
+    assert metrics[0] == metrics[1]
     with h5py.File(runs[0] / "log.h5") as a, h5py.File(runs[1] / "log.h5") as b:
         assert set(a) == set(b)
         for key in a:

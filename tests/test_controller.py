@@ -17,7 +17,7 @@ from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
 from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import build, run
-from aeroarm.sim.scenario import load_scenario
+from aeroarm.sim.scenario import ReferenceSpec, load_scenario
 from aeroarm.state import RobotState
 
 DT = 5e-3
@@ -123,7 +123,7 @@ def test_stress_lowered_thrust_limit_stays_finite_and_bounded(thrust_max: float)
 
 
 def test_nominal_hover_holds_within_a_millimetre() -> None:
-    scenario = load_scenario("s1-setpoint", ["reference=hover", "duration_s=10", "uncertainty.enabled=false"])
+    scenario = load_scenario("s1-setpoint", ["reference={}", "duration_s=10", "uncertainty.enabled=false"])
     log = run(scenario)
     assert log.status == "ok"
     a = log.arrays
@@ -157,7 +157,7 @@ def test_passivity_velocity_error_decays_at_the_gain_rate(robot, ee_home) -> Non
     truth = plant.reset(state)
     controller.reset(state)
     controller.integral.reference_velocity = np.r_[0.02, -0.02, 0.03, 0.02, -0.02, 0.01, 0.05, -0.05, 0.04, 0.05, -0.05]
-    reference = TaskReference.hover(ee_home)
+    reference = ReferenceSpec().build(ee_home)
     norms = []
     for k in range(60):
         command = controller.step(truth.robot, reference.at(k * DT))
@@ -167,3 +167,21 @@ def test_passivity_velocity_error_decays_at_the_gain_rate(robot, ee_home) -> Non
     times = DT * np.arange(len(norms))
     rate = -np.polyfit(times[:40], np.log(norms[:40]), 1)[0]
     assert rate >= 9.5
+
+
+def test_tuned_profile_sets_defaults_and_explicit_fields_win() -> None:
+    from aeroarm.control.config import profile_values
+
+    tuned = profile_values("tuned")
+    assert tuned, "the tuned profile must change something"
+    config = ControllerConfig(profile="tuned")
+    paper = ControllerConfig()
+    dumped, paper_dumped = config.model_dump(), paper.model_dump()
+    for section, values in tuned.items():
+        for key, value in (values.items() if isinstance(values, dict) else [(None, values)]):
+            got = dumped[section] if key is None else dumped[section][key]
+            assert np.allclose(got, value) and not np.allclose(got, paper_dumped[section] if key is None
+                                                              else paper_dumped[section][key])
+    overridden = ControllerConfig.model_validate({"profile": "tuned", "gains": {"kp_ee": [1.0, 2.0, 3.0]}})
+    assert overridden.gains.kp_ee == (1.0, 2.0, 3.0)
+    assert overridden.model_dump()["regularisation"] == dumped["regularisation"]

@@ -105,3 +105,23 @@ def test_perturbed_model_total_mass(robot, rng) -> None:
     perturbed = ControllerModel(paper_uncertainty(robot)).evaluate(state).mass
     expected = robot.link(robot.base_link).inertial.mass + 0.9 * robot.mass_of(robot.arm_links)
     np.testing.assert_allclose(perturbed[0:3, 0:3], expected * np.eye(3), atol=1e-12)
+
+
+def test_inverse_kinematics_finds_reachable_and_rejects_far_targets(robot) -> None:
+    from aeroarm.model.inverse_kinematics import closest_configuration
+
+    model = ControllerModel(robot)
+    rng = np.random.default_rng(5)
+    home = robot.airframe.home_posture
+    zero = np.zeros(robot.n_joints)
+    for _ in range(5):
+        q = rng.uniform(robot.q_min, robot.q_max)
+        target = model.arm_kinematics(q, zero)[0]
+        solution = closest_configuration(model, target, robot.q_min, robot.q_max, [home])
+        assert solution.distance_m < 1e-7
+        assert np.all(solution.q >= robot.q_min) and np.all(solution.q <= robot.q_max)
+        np.testing.assert_allclose(model.arm_kinematics(solution.q, zero)[0], target, atol=1e-7)
+    reach = max(np.linalg.norm(model.arm_kinematics(rng.uniform(robot.q_min, robot.q_max), zero)[0])
+                for _ in range(200))
+    far = np.array([0.0, 0.0, -(reach + 1.0)])
+    assert closest_configuration(model, far, robot.q_min, robot.q_max, [home]).distance_m > 0.9

@@ -14,6 +14,7 @@ from aeroarm.reference import (
     minimum_jerk,
     yaw_vector,
 )
+from aeroarm.sim.scenario import load_scenario
 
 EE_HOME = np.array([0.30, 0.0, -0.30])
 FD_STEP = 1e-5
@@ -30,8 +31,12 @@ def _assert_derivatives_match(f, times: np.ndarray) -> None:
         np.testing.assert_allclose(numeric, analytic, rtol=0, atol=RTOL * scale)
 
 
+def _bundled(name: str) -> TaskReference:
+    return load_scenario(name).reference.build(EE_HOME)
+
+
 def _s2() -> TaskReference:
-    return TaskReference.s2_tracking(EE_HOME)
+    return _bundled("s2-tracking")
 
 
 def _times_off_knots(traj: QuinticTrajectory, seed: int) -> np.ndarray:
@@ -163,14 +168,14 @@ def test_task_reference_at_bundles_everything() -> None:
 
 
 def test_bundled_scenarios() -> None:
-    s1 = TaskReference.bundled("s1-setpoint", EE_HOME)
+    s1 = _bundled("s1-setpoint")
     start, done = s1.at(0.0), s1.at(3.0)
     np.testing.assert_allclose(start.ee_pos, EE_HOME)
     np.testing.assert_allclose(done.ee_pos, [0.25, 0.05, -0.33])
     assert start.yaw == 0.0 and done.yaw == pytest.approx(0.3)
     np.testing.assert_allclose(s1.at(np.array([0.0, 1.5, 20.0])).base_pos, [[0.0, 0.0, 1.0]] * 3)
 
-    s2 = TaskReference.bundled("s2-tracking", EE_HOME)
+    s2 = _s2()
     expected = {
         9.0: ((1.0, 0.0, 1.5), np.pi / 4, EE_HOME),
         13.0: ((1.0, 0.0, 1.5), np.pi / 4, (0.30, -0.08, -0.25)),
@@ -185,8 +190,6 @@ def test_bundled_scenarios() -> None:
         np.testing.assert_allclose(sample.base_pos, base, atol=1e-12)
         assert sample.yaw == pytest.approx(yaw, abs=1e-12)
         np.testing.assert_allclose(sample.ee_pos, ee, atol=1e-12)
-    with pytest.raises(ValueError, match="unknown reference 'nope'"):
-        TaskReference.bundled("nope", EE_HOME)
 
 
 def test_task_reference_requires_3d_positions() -> None:

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from importlib import resources
+from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+import yaml
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+PROFILES = ("paper", "tuned")
 
 
 def _positive(values: tuple[float, ...]) -> tuple[float, ...]:
@@ -83,11 +87,30 @@ class Posture(BaseModel):
     kv: float = Field(4.0, gt=0.0)
 
 
+def profile_values(name: str) -> dict[str, Any]:
+    """The fields a bundled profile sets (``control/profiles/NAME.yaml``); ``paper`` is the class defaults."""
+    if name == "paper":
+        return {}
+    text = (resources.files("aeroarm") / "control" / "profiles" / f"{name}.yaml").read_text()
+    return yaml.safe_load(text) or {}
+
+
+def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    merged = dict(base)
+    for key, value in override.items():
+        merged[key] = _merge(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) else value
+    return merged
+
+
 class ControllerConfig(BaseModel):
-    """The paper's whole-body QP controller (Section 3)."""
+    """The paper's whole-body QP controller (Section 3).
+
+    ``profile`` picks the defaults: ``paper`` (the paper's table) or ``tuned`` (``profiles/tuned.yaml``);
+    any field given explicitly overrides the profile's value.
+    """
 
     model_config = ConfigDict(extra="forbid")
-    profile: Literal["paper"] = "paper"  # the "tuned" profile arrives with the reproduction issue
+    profile: Literal["paper", "tuned"] = "paper"
     integral: bool = True
     solver: Literal["daqp", "quadprog"] = "daqp"
     gains: Gains = Gains()
@@ -97,3 +120,10 @@ class ControllerConfig(BaseModel):
     joint_limits: JointLimitRows = JointLimitRows()
     posture: Posture = Posture()
     thrust_direction_min_norm: float = Field(0.5, gt=0.0)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _apply_profile(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("profile") in PROFILES:
+            return _merge(profile_values(data["profile"]), data)
+        return data

@@ -19,6 +19,7 @@ from aeroarm.control.wbc import Command, WholeBodyController
 from aeroarm.conventions import E3, rot_z
 from aeroarm.errors import InputError, SimulationError
 from aeroarm.model.dynamics import ControllerModel
+from aeroarm.model.inverse_kinematics import closest_configuration
 from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState
 from aeroarm.reference.tasks import TaskReference
 from aeroarm.robot.description import RobotDescription
@@ -30,6 +31,7 @@ from aeroarm.state import RobotState
 MAX_TILT_RAD = np.deg2rad(80.0)
 MAX_POSITION_M = 100.0
 MAX_RATE = 1e3
+REACH_TOLERANCE_M = 1e-4
 
 
 @dataclass
@@ -84,12 +86,30 @@ def build(scenario: Scenario) -> tuple[RobotDescription, RobotDescription, TaskR
         perturb(truth, u.links, u.mass_scale, u.inertia_scale, u.drop_products_of_inertia) if u.enabled else truth
     )
     q0 = initial_joints(scenario, truth.airframe.home_posture)
-    ee_home, _, _ = ControllerModel(truth).arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
-    reference = TaskReference.bundled(scenario.reference, ee_home)
+    arm = ControllerModel(truth)
+    ee_home, _, _ = arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
+    check_reachable(scenario, truth, arm, ee_home)
+    reference = scenario.reference.build(ee_home)
     state = RobotState(
         np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0
     )
     return truth, model, reference, state
+
+
+def check_reachable(scenario: Scenario, robot: RobotDescription, arm: ControllerModel, ee_home: np.ndarray) -> None:
+    """Every end-effector waypoint must be reachable with the joints inside their limits less the controller's
+    margin (the true arm's kinematics); otherwise an :class:`InputError` names the waypoint."""
+    margin = scenario.controller.joint_limits.margin_rad
+    q_min, q_max = robot.q_min + margin, robot.q_max - margin
+    starts = [robot.airframe.home_posture]
+    for name, point in scenario.reference.end_effector.waypoints(ee_home):
+        solution = closest_configuration(arm, point, q_min, q_max, starts)
+        if solution.distance_m > REACH_TOLERANCE_M:
+            raise InputError(
+                f"{name} = {np.round(point, 4).tolist()} m (base frame) is not reachable inside the joint limits "
+                f"less {margin:.4f} rad (closest {1e3 * solution.distance_m:.1f} mm away)"
+            )
+        starts.append(solution.q)
 
 
 def run(scenario: Scenario, progress: Callable[[float], None] | None = None) -> RunLog:

@@ -8,12 +8,112 @@ from typing import Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from aeroarm.control.config import ControllerConfig
 from aeroarm.errors import InputError, describe_validation_error
+from aeroarm.reference.quintic import QuinticTrajectory
+from aeroarm.reference.tasks import TaskReference, YawTrajectory
 
 BUNDLED = ("s1-setpoint", "s2-tracking")
+
+Point = tuple[float, float, float]
+
+
+class _Move(BaseModel):
+    """One quintic move to ``target`` over [t_start, t_end] s (zero velocity and acceleration at both ends)."""
+
+    model_config = ConfigDict(extra="forbid")
+    t_start: float = Field(ge=0.0)
+    t_end: float = Field(gt=0.0)
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if not self.t_end > self.t_start:
+            raise ValueError(f"t_end ({self.t_end} s) must be after t_start ({self.t_start} s)")
+        return self
+
+
+class BaseMove(_Move):
+    target: Point
+
+
+class YawMove(_Move):
+    target: float
+
+
+class EndEffectorMove(_Move):
+    target: Point | Literal["home"]
+
+
+def _check_sequence(moves: list[_Move]) -> None:
+    for k in range(1, len(moves)):
+        if moves[k].t_start < moves[k - 1].t_end:
+            raise ValueError(f"segment {k} starts at {moves[k].t_start} s, before segment {k - 1} ends")
+
+
+class BaseTrack(BaseModel):
+    """Desired base position p_B,d, world frame [m]: start, then quintic moves."""
+
+    model_config = ConfigDict(extra="forbid")
+    start: Point = (0.0, 0.0, 1.0)
+    segments: list[BaseMove] = []
+
+    @model_validator(mode="after")
+    def _sequence(self):
+        _check_sequence(self.segments)
+        return self
+
+
+class YawTrack(BaseModel):
+    """Desired yaw psi_d [rad] about world z (continuous, not wrapped): start, then quintic moves."""
+
+    model_config = ConfigDict(extra="forbid")
+    start: float = 0.0
+    segments: list[YawMove] = []
+
+    @model_validator(mode="after")
+    def _sequence(self):
+        _check_sequence(self.segments)
+        return self
+
+
+class EndEffectorTrack(BaseModel):
+    """Desired end-effector position p_E,d^B, base frame [m]; ``home`` is its position at q_home."""
+
+    model_config = ConfigDict(extra="forbid")
+    start: Point | Literal["home"] = "home"
+    segments: list[EndEffectorMove] = []
+
+    @model_validator(mode="after")
+    def _sequence(self):
+        _check_sequence(self.segments)
+        return self
+
+    def waypoints(self, ee_home: np.ndarray) -> list[tuple[str, np.ndarray]]:
+        """(field name, point [m]) of the start and of every target, ``home`` resolved."""
+        points = [("reference.end_effector.start", self.start)]
+        points += [(f"reference.end_effector.segments.{k}.target", m.target) for k, m in enumerate(self.segments)]
+        return [(name, ee_home.copy() if p == "home" else np.array(p, dtype=float)) for name, p in points]
+
+
+class ReferenceSpec(BaseModel):
+    """The outer loop's task references (paper Section 4): base position, yaw, end effector."""
+
+    model_config = ConfigDict(extra="forbid")
+    base: BaseTrack = BaseTrack()
+    yaw: YawTrack = YawTrack()
+    end_effector: EndEffectorTrack = EndEffectorTrack()
+
+    def build(self, ee_home: np.ndarray) -> TaskReference:
+        """The quintic references; ``ee_home`` [m, base frame] resolves ``home``."""
+        ee_start, *ee_targets = (p for _, p in self.end_effector.waypoints(ee_home))
+        ee_moves = [(p, m.t_start, m.t_end) for p, m in zip(ee_targets, self.end_effector.segments)]
+        return TaskReference(
+            base=QuinticTrajectory(self.base.start, [(m.target, m.t_start, m.t_end) for m in self.base.segments]),
+            yaw=YawTrajectory(self.yaw.start, [(m.target, m.t_start, m.t_end) for m in self.yaw.segments]),
+            ee=QuinticTrajectory(ee_start, ee_moves),
+        )
 
 
 class Uncertainty(BaseModel):
@@ -54,7 +154,7 @@ class Scenario(BaseModel):
     model_config = ConfigDict(extra="forbid")
     name: str
     robot: str = "default"
-    reference: Literal["hover", "s1-setpoint", "s2-tracking"]
+    reference: ReferenceSpec = ReferenceSpec()
     duration_s: float = Field(gt=0.0)
     seed: int = 0
     integrator: Literal["rk4", "euler", "implicitfast"] = "rk4"
@@ -74,14 +174,24 @@ class Scenario(BaseModel):
 
 
 def _set(tree: dict[str, Any], dotted: str, value: Any) -> None:
+    """Set ``a.b.0.c = value`` in a YAML tree (integers index lists; missing sections are created)."""
     keys = dotted.split(".")
-    node = tree
-    for key in keys[:-1]:
-        child = node.setdefault(key, {})
-        if not isinstance(child, dict):
-            raise InputError(f"--set {dotted}: '{key}' is not a section")
-        node = child
-    node[keys[-1]] = value
+    node: Any = tree
+    for depth, key in enumerate(keys):
+        last = depth == len(keys) - 1
+        if isinstance(node, list):
+            if not (key.isdigit() and int(key) < len(node)):
+                raise InputError(f"--set {dotted}: '{key}' is not an index of a list of {len(node)}")
+            key = int(key)
+        elif not isinstance(node, dict):
+            raise InputError(f"--set {dotted}: '{keys[depth - 1]}' is not a section")
+        if last:
+            node[key] = value
+        else:
+            if isinstance(node, dict):
+                node = node.setdefault(key, {})
+            else:
+                node = node[key]
 
 
 def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:

@@ -1,0 +1,3 @@
+# placeholder, replaced by the tuning study
+regularisation:
+  damping_base_attitude: 1.0
