@@ -101,7 +101,8 @@ def test_lowered_thrust_limit_becomes_active(robot, ee_home) -> None:
     bounded = DaqpSolver().solve(built.problem)
     assert thrusts(free.x).max() > 6.0 + 1e-3
     assert thrusts(bounded.x).max() <= 6.0 + 1e-6
-    assert "thrust" in built.problem.active_rows(bounded.x)
+    names = np.array(built.problem.ineq_names)
+    assert "thrust" in names[built.problem.active_set(bounded.x)]
 
 
 @pytest.mark.parametrize("thrust_max", [6.0, 5.5])

@@ -60,11 +60,10 @@ class QPProblem:
             tuple(n for n, k in zip(self.ineq_names, keep) if k),
         )
 
-    def active_rows(self, x: Vector) -> tuple[str, ...]:
-        """Names of the inequality rows active (within tolerance) at x, one entry per row."""
+    def active_set(self, x: Vector) -> np.ndarray:
+        """Boolean mask of the inequality rows active (within tolerance) at x, in the order of ``ineq_names``."""
         slack = self.ineq_vector - self.ineq_matrix @ x
-        scale = 1.0 + np.abs(self.ineq_vector)
-        return tuple(n for n, s, sc in zip(self.ineq_names, slack, scale) if s <= ACTIVE_TOLERANCE * sc)
+        return slack <= ACTIVE_TOLERANCE * (1.0 + np.abs(self.ineq_vector))
 
 
 @dataclass(frozen=True)

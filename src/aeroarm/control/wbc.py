@@ -52,8 +52,15 @@ class Command:
     qp_status: str
     qp_iterations: int
     qp_solve_time_us: float
-    active_rows: tuple[str, ...]
+    row_names: tuple[str, ...]
+    """Name of each inequality row of the QP (the limit it belongs to)."""
+    active_set: np.ndarray
+    """Boolean mask of the rows active at the solution (all False for the safe command)."""
     fallback: int
+
+    def active_count(self, limit: str) -> int:
+        """Number of active rows of one limit (``thrust``, ``joint_torque``, ``joint_position``)."""
+        return int(sum(a for a, n in zip(self.active_set, self.row_names) if n == limit))
 
 
 @dataclass(frozen=True)
@@ -158,7 +165,7 @@ class WholeBodyController:
             u = terms.mass @ nu_dot_r + built.force.bias
             thrusts = thrust_map @ u
             torques = u[6:].copy()
-            active = problem.active_rows(nu_dot_r)
+            active = problem.active_set(nu_dot_r)
         else:
             # Safe command: nu_dot_r = 0 without the integral (u = C nu + G), clipped to the actuator limits;
             # the integral restarts from the current velocity.
@@ -168,7 +175,7 @@ class WholeBodyController:
             torques = np.clip(u[6:], -self.torque_max, self.torque_max)
             wrench = self.allocation.wrench(thrusts)  # what the rotors really apply: [f_z; tau_b]
             u = np.concatenate([wrench[0] * state.rotation[:, 2], wrench[1:4], torques])
-            active = ()
+            active = np.zeros(len(problem.ineq_names), dtype=bool)
             if self.integral is not None:
                 self.integral.reset(state.nu)
         if self.integral is not None:
@@ -184,7 +191,8 @@ class WholeBodyController:
             qp_status=solution.status,
             qp_iterations=solution.iterations,
             qp_solve_time_us=solution.solve_time_us,
-            active_rows=active,
+            row_names=problem.ineq_names,
+            active_set=active,
             fallback=fallback,
         )
 

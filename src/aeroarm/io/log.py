@@ -21,6 +21,8 @@ def write_log(path: Path, log: RunLog, config_yaml: str, seed: int) -> None:
         f.attrs["seed"] = seed
         f.attrs["status"] = log.status
         f.attrs["cause"] = log.cause
+        for key, value in log.attrs.items():
+            f.attrs[key] = value
         for package in PACKAGES:
             f.attrs[f"version_{package}"] = version(package)
 

@@ -44,6 +44,8 @@ class RunLog:
     wall_time_s: float = 0.0
     control_step_us: list[float] = field(default_factory=list)
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    attrs: dict[str, str] = field(default_factory=dict)
+    """Constant descriptions of logged columns (e.g. the QP's inequality row names)."""
 
     def add(self, **values) -> None:
         for key, value in values.items():
@@ -170,7 +172,11 @@ def record(log: RunLog, t: float, truth: PlantState, ref, command: Command) -> N
         qp_solve_time_us=command.qp_solve_time_us,
         qp_ok=command.fallback == 0,
         qp_fallback=command.fallback,
-        active_thrust=sum(r == "thrust" for r in command.active_rows),
-        active_joint_torque=sum(r == "joint_torque" for r in command.active_rows),
-        active_joint_position=sum(r == "joint_position" for r in command.active_rows),
+        qp_active=command.active_set,
+        active_thrust=command.active_count("thrust"),
+        active_joint_torque=command.active_count("joint_torque"),
+        active_joint_position=command.active_count("joint_position"),
+        integral_saturated=command.integral_saturated,
+        **{f"task_error_{task.name}": task.error for task in command.tasks},
     )
+    log.attrs.setdefault("qp_active_rows", ",".join(command.row_names))
