@@ -152,3 +152,29 @@ def test_same_seed_same_log_and_csv_export(tmp_path: Path) -> None:
     with h5py.File(runs[0] / "log.h5") as a:
         np.testing.assert_allclose(thrusts[:, 1:], a["thrusts"][()])
         np.testing.assert_allclose(thrusts[:, 0], a["time"][()])
+
+
+def test_reproduce_writes_table_runs_and_overlays(tmp_path: Path) -> None:
+    out = tmp_path / "reproduce"
+    result = run_cli("reproduce", "--out", str(out), "--set", "duration_s=0.5", "--json", "--quiet")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    runs = report["runs"]
+    assert len(runs) == 8 and all(m["status"] == "ok" and m["duration_s"] == 0.5 for m in runs.values())
+    table = (out / "table.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| s")]
+    assert len(rows) == 8 + 2  # ours, plus the paper's two reported s2 rows
+    assert "| s2-tracking | paper (reported) | on | — | 3.80, 1.70, 11.80 |" in table
+    for key, metrics in runs.items():
+        assert json.loads((out / "runs" / key / "metrics.json").read_text()) == metrics
+        assert f"{1e3 * metrics['rmse_base_m'][2]:.2f}" in table
+    for prefix in ("s1-setpoint-paper", "s1-setpoint-tuned", "s2-tracking-paper", "s2-tracking-tuned"):
+        for name in ("base_position", "yaw", "end_effector"):
+            assert (out / "figures" / f"{prefix}_{name}.png").stat().st_size > 10_000
+
+
+def test_reproduce_bad_override_exit_2_and_nothing_written(tmp_path: Path) -> None:
+    out = tmp_path / "reproduce"
+    result = run_cli("reproduce", "--out", str(out), "--set", "uncertainty.mass_scale=-1")
+    assert result.returncode == 2 and "uncertainty.mass_scale" in result.stderr
+    assert not out.exists() and list(tmp_path.iterdir()) == []

@@ -33,40 +33,23 @@ def _model_check(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    import os
-    import shutil
-    import tempfile
     from pathlib import Path
 
-    from aeroarm.io.figures import write_figures
-    from aeroarm.io.log import write_log
+    from aeroarm.io.run_dir import staged_directory, write_run_files
     from aeroarm.sim.metrics import compute_metrics
     from aeroarm.sim.runner import build, run
-    from aeroarm.sim.scenario import load_scenario, scenario_yaml
+    from aeroarm.sim.scenario import load_scenario
 
     overrides = list(args.set or [])
     if args.seed is not None:
         overrides.append(f"seed={args.seed}")
     scenario = load_scenario(args.scenario, overrides)
     out = Path(args.out) if args.out else Path("runs") / scenario.name
-    truth, _, _, _ = build(scenario)  # validates the robot before anything is written
+    truth, _, _, _ = build(scenario)  # validates the robot and the waypoints before anything is written
     log = run(scenario, progress=_progress(scenario.duration_s, quiet=args.quiet))
     metrics = compute_metrics(scenario, truth, log)
-    # Write into a temporary sibling folder, then move it into place: never a half-written run directory.
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
-    try:
-        config = scenario_yaml(scenario)
-        (staging / "config.yaml").write_text(config)
-        write_log(staging / "log.h5", log, config, scenario.seed)
-        (staging / "metrics.json").write_text(json.dumps(metrics, indent=2))
-        write_figures(staging / "figures", log.arrays, truth)
-        if out.exists():
-            shutil.rmtree(out)
-        os.replace(staging, out)
-    finally:
-        if staging.exists():
-            shutil.rmtree(staging)
+    with staged_directory(out) as staging:
+        write_run_files(staging, scenario, truth, log, metrics)
     if args.json:
         print(json.dumps(metrics))
     else:
@@ -80,6 +63,33 @@ def _run(args: argparse.Namespace) -> int:
         print(f"aeroarm: simulation {metrics['status']}: {metrics['cause']}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from aeroarm.io.run_dir import staged_directory
+    from aeroarm.sim.reproduce import EXPERIMENTS, run_all, write_report
+
+    out = Path(args.out)
+
+    def done(key: str, metrics: dict) -> None:
+        if not args.quiet:
+            print(f"  {key:<32} {metrics['status']:<8} {metrics['wall_time_s']:6.1f} s", file=sys.stderr)
+
+    with staged_directory(out) as staging:
+        metrics = run_all(staging, EXPERIMENTS, list(args.set or []), workers=args.workers, done=done)
+        write_report(staging, EXPERIMENTS, metrics)
+        table = (staging / "table.md").read_text()
+    failed = {k: m["cause"] for k, m in metrics.items() if m["status"] != "ok"}
+    if args.json:
+        print(json.dumps({"out": str(out), "table": str(out / "table.md"), "runs": metrics}))
+    else:
+        print(table)
+        print(f"written to {out}")
+    for key, cause in failed.items():
+        print(f"aeroarm: {key}: simulation failed: {cause}", file=sys.stderr)
+    return EXIT_FAILED if failed else EXIT_OK
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -115,6 +125,12 @@ def _progress(duration: float, quiet: bool) -> Callable[[float], None] | None:
     return update
 
 
+def _positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return int(text)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="aeroarm", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -136,6 +152,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true", help="print metrics JSON as the last line of stdout")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=_run)
+
+    reproduce = commands.add_parser("reproduce", help="the paper's experiments, a table beside its numbers, figures")
+    reproduce.add_argument("--out", default="runs/reproduce", help="output directory (default runs/reproduce)")
+    reproduce.add_argument("--set", action="append", metavar="KEY=VALUE",
+                           help="override a field in every experiment, e.g. uncertainty.mass_scale=0.8")
+    reproduce.add_argument("--json", action="store_true", help="print all metrics as JSON on the last line")
+    reproduce.add_argument("--workers", type=_positive_int, default=2, help="parallel simulations (default 2)")
+    reproduce.add_argument("--quiet", action="store_true", help="no per-run progress lines")
+    reproduce.set_defaults(handler=_reproduce)
 
     export = commands.add_parser("export", help="export a run's log for other tools")
     export.add_argument("run", help="run directory (or its log.h5)")

@@ -13,28 +13,39 @@ import numpy as np  # noqa: E402
 
 from aeroarm.robot.description import RobotDescription  # noqa: E402
 
-AXES = ("x", "y", "z")
+POSITION_LABELS = ["x [m]", "y [m]", "z [m]"]
+MM_LABELS = ["x [mm]", "y [mm]", "z [mm]"]
 STYLE = {"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "lines.linewidth": 1.2, "savefig.dpi": 150}
 
 
-def _tracking(path: Path, time: np.ndarray, actual: np.ndarray, reference: np.ndarray, title: str, unit: str,
-              scale: float) -> None:
-    fig, axes = plt.subplots(3, 1, figsize=(6.4, 5.2), sharex=True)
-    for i, ax in enumerate(axes):
+def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], reference: np.ndarray, title: str,
+              ylabels: list[str], scale: float = 1.0) -> None:
+    """One panel per column of ``reference``: the reference dashed, then each labelled series."""
+    reference = reference.reshape(len(time), -1)
+    n = reference.shape[1]
+    fig, axes = plt.subplots(n, 1, figsize=(6.4, 1.2 + 1.35 * n), sharex=True, squeeze=False)
+    for i, ax in enumerate(axes[:, 0]):
         ax.plot(time, scale * reference[:, i], "k--", label="reference")
-        ax.plot(time, scale * actual[:, i], "C0", label="actual")
-        ax.set_ylabel(f"{AXES[i]} [{unit}]")
-    axes[0].legend(loc="best", ncols=2)
-    axes[0].set_title(title)
-    axes[-1].set_xlabel("time [s]")
+        for k, (label, values) in enumerate(series.items()):
+            ax.plot(time, scale * values.reshape(len(time), -1)[:, i], f"C{k}", label=label)
+        ax.set_ylabel(ylabels[i])
+    axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=1 + len(series), frameon=False)
+    fig.suptitle(title, fontsize=10)
+    axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
 
 
+def yaw_of_log(arrays: dict[str, np.ndarray]) -> np.ndarray:
+    """Continuous (unwrapped) yaw [rad] of the logged base rotations."""
+    rotation = arrays["rotation"]
+    return np.unwrap(np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0]))
+
+
 def _with_limits(path: Path, time: np.ndarray, values: np.ndarray, low: np.ndarray, high: np.ndarray,
                  title: str, ylabel: str, labels: list[str]) -> None:
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    fig, ax = plt.subplots(figsize=(6.4, 3.9))
     for i in range(values.shape[1]):
         ax.plot(time, values[:, i], color=f"C{i}", label=labels[i])
     for i, (lo, hi) in enumerate(zip(low, high)):
@@ -44,10 +55,10 @@ def _with_limits(path: Path, time: np.ndarray, values: np.ndarray, low: np.ndarr
                 ax.axhline(bound, color=color, linestyle="--", linewidth=0.8)
         if color == "k":
             break
-    ax.set_title(title)
+    fig.suptitle(title, fontsize=10)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(ylabel)
-    ax.legend(loc="best", ncols=min(5, len(labels)), fontsize=8)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=min(5, len(labels)), fontsize=8, frameon=False)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -58,24 +69,15 @@ def write_figures(out_dir: Path, arrays: dict[str, np.ndarray], robot: RobotDesc
     out_dir.mkdir(parents=True, exist_ok=True)
     t = arrays["time"]
     airframe = robot.airframe
-    rotation = arrays["rotation"]
-    yaw = np.unwrap(np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0]))
     paths = {name: out_dir / f"{name}.png" for name in
              ("base_position", "yaw", "end_effector", "rotor_thrusts", "joint_torques", "joint_angles")}
     joints = list(robot.joint_names)
     with plt.rc_context(STYLE):
-        _tracking(paths["base_position"], t, arrays["base_position"], arrays["ref_base_position"],
-                  "Base position (world)", "m", 1.0)
-        fig, ax = plt.subplots(figsize=(6.4, 3.0))
-        ax.plot(t, arrays["ref_yaw"], "k--", label="reference")
-        ax.plot(t, yaw, "C0", label="actual")
-        ax.set(title="Yaw", xlabel="time [s]", ylabel="yaw [rad]")
-        ax.legend(loc="best")
-        fig.tight_layout()
-        fig.savefig(paths["yaw"])
-        plt.close(fig)
-        _tracking(paths["end_effector"], t, arrays["ee_position_base"], arrays["ref_ee_position_base"],
-                  "End-effector position (base frame)", "mm", 1e3)
+        _tracking(paths["base_position"], t, {"actual": arrays["base_position"]}, arrays["ref_base_position"],
+                  "Base position (world)", POSITION_LABELS)
+        _tracking(paths["yaw"], t, {"actual": yaw_of_log(arrays)}, arrays["ref_yaw"], "Yaw", ["yaw [rad]"])
+        _tracking(paths["end_effector"], t, {"actual": arrays["ee_position_base"]}, arrays["ref_ee_position_base"],
+                  "End-effector position (base frame)", MM_LABELS, 1e3)
         n_rotors = arrays["thrusts"].shape[1]
         _with_limits(paths["rotor_thrusts"], t, arrays["thrusts"], np.full(n_rotors, airframe.thrust_min),
                      np.full(n_rotors, airframe.thrust_max), "Commanded rotor thrusts (limits dashed)", "thrust [N]",
@@ -85,3 +87,20 @@ def write_figures(out_dir: Path, arrays: dict[str, np.ndarray], robot: RobotDesc
         _with_limits(paths["joint_angles"], t, arrays["q"], robot.q_min, robot.q_max,
                      "Joint angles (limits dashed)", "angle [rad]", joints)
     return list(paths.values())
+
+
+def write_comparison(out_dir: Path, prefix: str, title: str, runs: dict[str, dict[str, np.ndarray]]) -> list[Path]:
+    """Overlay figures ``PREFIX_{base_position,yaw,end_effector}.png`` of several runs of one scenario (e.g.
+    with and without the integral) against the common reference; ``runs`` maps a legend label to arrays."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    first = next(iter(runs.values()))
+    t = first["time"]
+    paths = [out_dir / f"{prefix}_{name}.png" for name in ("base_position", "yaw", "end_effector")]
+    with plt.rc_context(STYLE):
+        _tracking(paths[0], t, {k: a["base_position"] for k, a in runs.items()}, first["ref_base_position"],
+                  f"{title}: base position (world)", POSITION_LABELS)
+        _tracking(paths[1], t, {k: yaw_of_log(a) for k, a in runs.items()}, first["ref_yaw"], f"{title}: yaw",
+                  ["yaw [rad]"])
+        _tracking(paths[2], t, {k: a["ee_position_base"] for k, a in runs.items()}, first["ref_ee_position_base"],
+                  f"{title}: end-effector position (base frame)", MM_LABELS, 1e3)
+    return paths

@@ -33,6 +33,7 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     simulated = float(a["time"][-1]) if a["time"].size else 0.0
     return {
         "scenario": scenario.name,
+        "seed": scenario.seed,
         "controller": {"name": f"wbc-qp ({scenario.controller.profile})", "integral": scenario.controller.integral},
         "duration_s": simulated,
         "status": log.status,

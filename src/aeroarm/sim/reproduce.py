@@ -1,0 +1,134 @@
+"""The paper's experiments (Section 4): S1 and S2 with and without the integral, each with the paper's gains
+and with the ``tuned`` profile, on the paper's uncertainty; a table beside the paper's numbers and overlay
+figures. Runs execute in parallel worker processes; every run keeps its own run directory."""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from aeroarm.io.run_dir import write_run_files
+from aeroarm.sim.metrics import compute_metrics
+from aeroarm.sim.runner import build, run
+from aeroarm.sim.scenario import load_scenario
+
+
+@dataclass(frozen=True)
+class Experiment:
+    scenario: str
+    profile: str
+    integral: bool
+
+    @property
+    def key(self) -> str:
+        return f"{self.scenario}-{self.profile}-{'integral' if self.integral else 'no-integral'}"
+
+    @property
+    def overrides(self) -> list[str]:
+        return [f"controller.profile={self.profile}", f"controller.integral={str(self.integral).lower()}"]
+
+
+EXPERIMENTS = tuple(
+    Experiment(scenario, profile, integral)
+    for scenario in ("s1-setpoint", "s2-tracking")
+    for profile in ("paper", "tuned")
+    for integral in (True, False)
+)
+
+PAPER_REPORTED = {
+    # Section 4, multi-set-point tracking; QP: quadprog, "an average of three iterations per control step".
+    ("s2-tracking", True): {"rmse_base_m": [0.0038, 0.0017, 0.0118], "rmse_ee_base_m": [0.0038, 0.0017, 0.0022],
+                            "mean_abs_yaw_error_rad": 0.0106, "qp_iterations": 3.0},
+    ("s2-tracking", False): {"rmse_base_m": [0.3635, 0.2058, 0.1075], "rmse_ee_base_m": [0.0609, 0.0200, 0.0355],
+                             "mean_abs_yaw_error_rad": 0.0509, "qp_iterations": 3.0},
+}
+
+
+def run_experiment(experiment: Experiment, directory: Path, overrides: list[str]) -> dict:
+    """Run one experiment (with extra ``overrides``) into ``directory`` (created) and return its metrics."""
+    scenario = load_scenario(experiment.scenario, [*experiment.overrides, *overrides])
+    truth, _, _, _ = build(scenario)
+    log = run(scenario)
+    metrics = compute_metrics(scenario, truth, log)
+    directory.mkdir(parents=True)
+    write_run_files(directory, scenario, truth, log, metrics)
+    return metrics
+
+
+def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overrides: list[str] = (),
+            workers: int = 2, done: Callable[[str, dict], None] | None = None) -> dict[str, dict]:
+    """Metrics by experiment key (in the order of ``experiments``); run directories in ``out/runs/KEY``.
+    ``overrides`` (``key=value``) apply to every experiment; ``done(key, metrics)`` is called as each finishes."""
+    overrides = list(overrides)
+    for experiment in experiments:  # bad input fails here, before any simulation starts
+        build(load_scenario(experiment.scenario, [*experiment.overrides, *overrides]))
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = {pool.submit(run_experiment, e, out / "runs" / e.key, overrides): e.key for e in experiments}
+        results = {}
+        for future in as_completed(futures):
+            results[futures[future]] = future.result()
+            if done is not None:
+                done(futures[future], results[futures[future]])
+    return {e.key: results[e.key] for e in experiments}
+
+
+def _mm(values: list[float]) -> str:
+    return ", ".join(f"{1e3 * v:.2f}" for v in values)
+
+
+def table_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> str:
+    """Our numbers beside the paper's (its reported S2 numbers; S1 it reports only as plots)."""
+    header = ("| Scenario | Gains | Integral | Status | RMSE base x, y, z [mm] | RMSE EE (base) x, y, z [mm] "
+              "| mean abs yaw err. [rad] | final base err. [mm] | QP iter. mean (solver) | violations |")
+    lines = [header, "|" + "---|" * (header.count("|") - 1)]
+    reported_done: set[tuple[str, bool]] = set()
+    for e in experiments:
+        key = (e.scenario, e.integral)
+        if key in PAPER_REPORTED and key not in reported_done:
+            p = PAPER_REPORTED[key]
+            lines.append(f"| {e.scenario} | paper (reported) | {'on' if e.integral else 'off'} | — | "
+                         f"{_mm(p['rmse_base_m'])} | {_mm(p['rmse_ee_base_m'])} | {p['mean_abs_yaw_error_rad']:.4f} "
+                         f"| — | {p['qp_iterations']:.1f} (quadprog) | 0 |")
+            reported_done.add(key)
+        m = metrics[e.key]
+        violations = sum(m["violations"].values())
+        lines.append(f"| {e.scenario} | {e.profile} | {'on' if e.integral else 'off'} | {m['status']} | "
+                     f"{_mm(m['rmse_base_m'])} | {_mm(m['rmse_ee_base_m'])} | {m['mean_abs_yaw_error_rad']:.4f} | "
+                     f"{1e3 * m['final_base_error_m']:.3f} | {m['qp']['iterations_mean']:.2f} ({m['qp']['solver']}) "
+                     f"| {violations} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
+    """``out/table.md`` and the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png``."""
+    from aeroarm.io.figures import write_comparison
+    from aeroarm.io.log import read_log
+
+    figures = []
+    pairs = {(e.scenario, e.profile) for e in experiments}
+    for scenario, profile in sorted(pairs):
+        runs = {f"integral {'on' if integral else 'off'}": read_log(out / "runs" / Experiment(scenario, profile,
+                                                                                               integral).key / "log.h5")
+                for integral in (True, False) if Experiment(scenario, profile, integral) in experiments}
+        figures += write_comparison(out / "figures", f"{scenario}-{profile}", f"{scenario}, {profile} gains", runs)
+    seeds = sorted({m["seed"] for m in metrics.values()})
+    text = [
+        "# aeroarm reproduce: the paper's Section 4 experiments",
+        "",
+        "Paper uncertainty (link masses and inertias -10 % in the controller model, products of inertia dropped,",
+        "plant joint damping 5e-4 N m s/rad); metrics on the true state at the control rate (DESIGN.md §6).",
+        "The paper's rows are its reported numbers (MATLAB/Simscape, its own arm and waypoints); our arm and",
+        "waypoints are representative (DESIGN.md §4-§5), so compare trends, not digits.",
+        "QP iterations are the solver's own count: quadprog counts the 2 underactuation equalities, DAQP does not.",
+        "",
+        table_markdown(experiments, metrics),
+        f"Seed {', '.join(map(str, seeds))}. Each run's config, log, metrics and figures are in `runs/KEY/`; the",
+        "with/without-integral overlays are in `figures/`.",
+        "",
+    ]
+    (out / "table.md").write_text("\n".join(text))
+    return [out / "table.md", *figures]
