@@ -95,11 +95,20 @@ def test_missing_file_exit_2(tmp_path: Path) -> None:
         ("reference.end_effector.start=[0.0, 0.0, 0.0]", "reference.end_effector.start"),
         ("reference.yaw.segments.0.t_end=-1", "reference.yaw.segments.0.t_end"),
         ("reference.base.segments=[{target: [0, 0, 2], t_start: 2, t_end: 1}]", "reference.base.segments.0"),
+        ("sensing.imu.gyroscope.noise_density=-1", "sensing.imu.gyroscope.noise_density"),
+        ("sensing.gnss.horizontal_position_accuracy=-0.02", "sensing.gnss.horizontal_position_accuracy"),
+        ("sensing.imu.rate_hz=0", "sensing.imu.rate_hz"),
+        ("sensing.gnss.rate_hz=0", "sensing.gnss.rate_hz"),
+        ("sensing.gnss.rate_hz=30", "sensing.gnss.rate_hz (30.0 Hz) must divide imu.rate_hz"),
+        ("sensing.imu.rate_hz=300", "sensing.imu.rate_hz (300.0 Hz) and control_rate_hz"),
+        ("sensing.estimator.k_R=20", "sensing.estimator.k_R"),
+        ("sensing.encoder.bits=0", "sensing.encoder.bits"),
+        ("sensing.controller_input=both", "sensing.controller_input"),
     ],
 )
 def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:
     out = tmp_path / "run"
-    result = run_cli("run", "s1-setpoint", "--set", override, "--out", str(out))
+    result = run_cli("run", "s3-sensing", "--set", override, "--out", str(out))
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0] and "Traceback" not in result.stderr
@@ -160,15 +169,15 @@ def test_reproduce_writes_table_runs_and_overlays(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout.strip().splitlines()[-1])
     runs = report["runs"]
-    assert len(runs) == 8 and all(m["status"] == "ok" and m["duration_s"] == 0.5 for m in runs.values())
+    assert len(runs) == 10 and all(m["status"] == "ok" and m["duration_s"] == 0.5 for m in runs.values())
     table = (out / "table.md").read_text()
     rows = [line for line in table.splitlines() if line.startswith("| s")]
-    assert len(rows) == 8 + 2  # ours, plus the paper's two reported s2 rows
+    assert len(rows) == 10 + 2 + 2  # ours, the paper's two reported s2 rows, the two s3 estimation rows
     assert "| s2-tracking | paper (reported) | on | — | 3.80, 1.70, 11.80 |" in table
     for key, metrics in runs.items():
         assert json.loads((out / "runs" / key / "metrics.json").read_text()) == metrics
         assert f"{1e3 * metrics['rmse_base_m'][2]:.2f}" in table
-    for prefix in ("s1-setpoint-paper", "s1-setpoint-tuned", "s2-tracking-paper", "s2-tracking-tuned"):
+    for prefix in ("s1-setpoint-paper", "s1-setpoint-tuned", "s2-tracking-paper", "s2-tracking-tuned", "s3-sensing"):
         for name in ("base_position", "yaw", "end_effector"):
             assert (out / "figures" / f"{prefix}_{name}.png").stat().st_size > 10_000
 

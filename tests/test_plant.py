@@ -136,3 +136,23 @@ def test_external_wrench_hook(robot) -> None:
     plant.clear_external_wrenches()
     truth = plant.step(np.zeros(4), np.zeros(5), 100)  # free fall: no internal forces needed
     assert truth.robot.position[2] - state.position[2] == pytest.approx(-0.5 * GRAVITY * 0.1**2, rel=1e-3)
+
+
+def test_base_acceleration_matches_finite_differences(robot, rng) -> None:
+    """qacc of the free joint = d/dt [world linear velocity, body angular velocity] (what the IMU model needs)."""
+    h = 1e-6
+    plant = MujocoPlant(robot, timestep=h)
+    model = ControllerModel(robot)
+    for _ in range(5):
+        state = RobotState(rng.uniform(-1, 1, 3), so3_exp(rng.uniform(-0.5, 0.5, 3)), rng.uniform(-1, 1, 11),
+                           rng.uniform(robot.q_min / 2, robot.q_max / 2))
+        thrusts, torques = rng.uniform(2.0, 8.0, 4), rng.uniform(-0.3, 0.3, 5)
+        plant.reset(state, thrusts, torques)
+        linear, angular = plant.base_acceleration()
+        after = plant.step(thrusts, torques, 1).robot
+        np.testing.assert_allclose((after.linear_velocity - state.linear_velocity) / h, linear, rtol=1e-4, atol=1e-4)
+        np.testing.assert_allclose((after.angular_velocity - state.angular_velocity) / h, angular, rtol=1e-4, atol=1e-4)
+    hover = at_rest(robot)
+    plant.reset(hover, *static_hover_command(model, hover))
+    linear, angular = plant.base_acceleration()
+    assert np.abs(linear).max() < 1e-9 and np.abs(angular).max() < 1e-9

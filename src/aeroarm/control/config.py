@@ -8,6 +8,8 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
+from aeroarm.tree import deep_merge
+
 PROFILES = ("paper", "tuned")
 
 
@@ -95,13 +97,6 @@ def profile_values(name: str) -> dict[str, Any]:
     return yaml.safe_load(text) or {}
 
 
-def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
-    merged = dict(base)
-    for key, value in override.items():
-        merged[key] = _merge(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) else value
-    return merged
-
-
 class ControllerConfig(BaseModel):
     """The paper's whole-body QP controller (Section 3).
 
@@ -125,5 +120,5 @@ class ControllerConfig(BaseModel):
     @classmethod
     def _apply_profile(cls, data: Any) -> Any:
         if isinstance(data, dict) and data.get("profile") in PROFILES:
-            return _merge(profile_values(data["profile"]), data)
+            return deep_merge(profile_values(data["profile"]), data)
         return data

@@ -1,11 +1,18 @@
 """State estimation: velocity-aided attitude observer and position/velocity complementary filter (METHODS.md §1)."""
 
-from aeroarm.estimation.attitude import ACCEL_NORM_GUARD, AttitudeObserver, EstimatorConfig, NavigationFilter
+from aeroarm.estimation.attitude import (
+    ACCEL_NORM_GUARD,
+    AttitudeObserver,
+    EstimatorConfig,
+    NavigationFilter,
+    check_gain_stability,
+)
 from aeroarm.estimation.position import GnssInnovation, PositionVelocityFilter
 
 __all__ = [
     "ACCEL_NORM_GUARD",
     "AttitudeObserver",
+    "check_gain_stability",
     "EstimatorConfig",
     "GnssInnovation",
     "NavigationFilter",

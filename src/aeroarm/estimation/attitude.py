@@ -57,6 +57,16 @@ class EstimatorConfig(BaseModel):
         return self
 
 
+def check_gain_stability(config: EstimatorConfig, gnss_rate_hz: float) -> None:
+    """The discrete GNSS correction needs k T_G < 1 for every gain (METHODS.md §1.3); ValueError names it."""
+    for name in ("k_R", "k_v", "k_pv", "k_p", "k_b", "k_ba"):
+        if getattr(config, name) / gnss_rate_hz >= 1.0:
+            raise ValueError(
+                f"{name} * T_G = {getattr(config, name) / gnss_rate_hz:.3g} >= 1: the discrete GNSS "
+                "correction needs k T_G << 1 (METHODS.md §1.3)"
+            )
+
+
 class AttitudeObserver:
     """R_hat (base to world) and gyro bias b_hat [rad/s, body]: (1a), (1b), (1f) in discrete form."""
 
@@ -134,12 +144,7 @@ class NavigationFilter:
         self.config = config
         self.dt: float = 1.0 / imu_rate_hz
         self.gnss_period: float = 1.0 / gnss_rate_hz
-        for name in ("k_R", "k_v", "k_pv", "k_p", "k_b", "k_ba"):
-            if getattr(config, name) * self.gnss_period >= 1.0:
-                raise ValueError(
-                    f"{name} * T_G = {getattr(config, name) * self.gnss_period:.3g} >= 1: the discrete GNSS "
-                    "correction needs k T_G << 1 (METHODS.md §1.3)"
-                )
+        check_gain_stability(config, gnss_rate_hz)
         self.attitude = AttitudeObserver(
             config.k_R,
             config.k_b,

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from aeroarm.conventions import so3_log  # noqa: E402
 from aeroarm.robot.description import RobotDescription  # noqa: E402
 
 POSITION_LABELS = ["x [m]", "y [m]", "z [m]"]
@@ -64,8 +65,35 @@ def _with_limits(path: Path, time: np.ndarray, values: np.ndarray, low: np.ndarr
     plt.close(fig)
 
 
+def _estimation_errors(path: Path, arrays: dict[str, np.ndarray], joints: list[str]) -> None:
+    """Estimate minus truth: base position and velocity (world), attitude (rotation vector of R^T R_hat, base
+    frame: roll, pitch, yaw parts) and joint velocities (the joint angles differ by the encoder quantisation
+    only, white within +-Delta/2; their RMS is in the legend)."""
+    t = arrays["time"]
+    attitude = np.array([so3_log(r.T @ r_hat) for r, r_hat in zip(arrays["rotation"], arrays["est_rotation"])])
+    panels = [
+        ("position [mm]", 1e3 * (arrays["est_position"] - arrays["base_position"]), ["x", "y", "z"]),
+        ("velocity [mm/s]", 1e3 * (arrays["est_nu"][:, 0:3] - arrays["nu"][:, 0:3]), ["x", "y", "z"]),
+        ("attitude [mrad]", 1e3 * attitude, ["roll", "pitch", "yaw"]),
+        ("joint velocity [rad/s]", arrays["est_nu"][:, 6:] - arrays["nu"][:, 6:], [
+            f"{name} (angle rms {1e3 * np.sqrt(np.mean((arrays['est_q'][:, i] - arrays['q'][:, i]) ** 2)):.2f} mrad)"
+            for i, name in enumerate(joints)]),
+    ]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 7.6), sharex=True)
+    for ax, (ylabel, values, labels) in zip(axes, panels):
+        for i, label in enumerate(labels):
+            ax.plot(t, values[:, i], color=f"C{i}", label=label, linewidth=0.7, alpha=0.8)
+        ax.set_ylabel(ylabel)
+        ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7, frameon=False)
+    fig.suptitle("State estimation error (estimate - truth)", fontsize=10)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def write_figures(out_dir: Path, arrays: dict[str, np.ndarray], robot: RobotDescription) -> list[Path]:
-    """Write the figure set into ``out_dir``; returns the paths."""
+    """Write the figure set into ``out_dir`` (plus the estimation errors when the run had sensing)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     t = arrays["time"]
     airframe = robot.airframe
@@ -86,6 +114,13 @@ def write_figures(out_dir: Path, arrays: dict[str, np.ndarray], robot: RobotDesc
                      "Commanded joint torques (limits dashed)", "torque [N m]", joints)
         _with_limits(paths["joint_angles"], t, arrays["q"], robot.q_min, robot.q_max,
                      "Joint angles (limits dashed)", "angle [rad]", joints)
+        if "est_position" in arrays:
+            paths["estimation_errors"] = out_dir / "estimation_errors.png"
+            _estimation_errors(paths["estimation_errors"], arrays, joints)
+            _tracking(out_dir / "estimate_base_position.png", t, {"truth": arrays["base_position"],
+                      "estimate": arrays["est_position"]}, arrays["ref_base_position"],
+                      "Base position (world): truth and estimate", POSITION_LABELS)
+            paths["estimate_base_position"] = out_dir / "estimate_base_position.png"
     return list(paths.values())
 
 

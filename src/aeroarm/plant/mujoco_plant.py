@@ -133,12 +133,17 @@ class MujocoPlant:
         self.timestep = timestep
         self._ee_site = self.model.site(EE_SITE).id
 
-    def reset(self, state: RobotState, thrusts: Vector | None = None) -> PlantState:
-        """Set the state (and the rotor-lag states, default hover-free zero) and time 0."""
+    def reset(self, state: RobotState, thrusts: Vector | None = None, joint_torques: Vector | None = None) -> PlantState:
+        """Set the state and time 0. ``thrusts`` [N] / ``joint_torques`` [N m], if given, are the command held
+        before t = 0 (the rotor-lag states start at those thrusts); otherwise zero."""
         mujoco.mj_resetData(self.model, self.data)
         self.set_state(state)
-        if self.model.na and thrusts is not None:
-            self.data.act[:] = thrusts
+        if thrusts is not None:
+            self.data.ctrl[: self.n_rotors] = thrusts
+            if self.model.na:
+                self.data.act[:] = thrusts
+        if joint_torques is not None:
+            self.data.ctrl[self.n_rotors :] = joint_torques
         mujoco.mj_forward(self.model, self.data)
         return self.observe()
 
@@ -170,6 +175,12 @@ class MujocoPlant:
             ee_position=d.site_xpos[self._ee_site].copy(),
             ee_rotation=d.site_xmat[self._ee_site].reshape(3, 3).copy(),
         )
+
+    def base_acceleration(self) -> tuple[Vector, Vector]:
+        """Acceleration of the base origin [m/s^2, world] and angular acceleration [rad/s^2, base frame] at the
+        current state under the held command (``mj_forward``; the state does not change)."""
+        mujoco.mj_forward(self.model, self.data)
+        return self.data.qacc[0:3].copy(), self.data.qacc[3:6].copy()
 
     def apply_external_wrench(self, body: str, force_world: Vector, torque_world: Vector) -> None:
         """Persistent external wrench [N, N m] (world frame) at the CoM of ``body`` until changed."""

@@ -2,6 +2,7 @@
 
 error = reference - actual; RMSE per axis; yaw error wrapped to (-pi, pi]; violations count control steps
 whose commanded value exceeds its limit by more than 1e-6 (joint position: the measured plant angle).
+With sensing, ``estimation`` holds the estimate-vs-truth errors.
 """
 
 from __future__ import annotations
@@ -20,6 +21,30 @@ def _rmse(error: np.ndarray) -> list[float]:
     return np.sqrt(np.mean(error**2, axis=0)).tolist()
 
 
+def _rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
+    """Angle [rad] of R_a^T R_b for stacks of rotations (N, 3, 3)."""
+    cos = (np.einsum("nji,nji->n", r_a, r_b) - 1.0) / 2.0
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def estimation_metrics(a: dict[str, np.ndarray]) -> dict:
+    """Estimate-vs-truth errors at the control rate: position [m] and velocity [m/s] per world axis, attitude
+    (angle of R_hat^T R) plus its tilt (angle between body z axes) and yaw parts [rad], joints per joint [rad]."""
+    rotation, estimate = a["rotation"], a["est_rotation"]
+    tilt = np.arccos(np.clip(np.einsum("ni,ni->n", rotation[:, :, 2], estimate[:, :, 2]), -1.0, 1.0))
+    yaw = wrap_angle(np.arctan2(estimate[:, 1, 0], estimate[:, 0, 0]) - np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0]))
+    n = a["q"].shape[1]
+    return {
+        "rmse_position_m": _rmse(a["est_position"] - a["base_position"]),
+        "rmse_velocity_m_s": _rmse(a["est_nu"][:, 0:3] - a["nu"][:, 0:3]),
+        "rmse_attitude_rad": float(np.sqrt(np.mean(_rotation_angle(estimate, rotation) ** 2))),
+        "rmse_tilt_rad": float(np.sqrt(np.mean(tilt**2))),
+        "rmse_yaw_rad": float(np.sqrt(np.mean(yaw**2))),
+        "rmse_joint_rad": _rmse(a["est_q"] - a["q"]),
+        "rmse_joint_velocity_rad_s": _rmse(a["est_nu"][:, 6:6 + n] - a["nu"][:, 6:6 + n]),
+    }
+
+
 def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     a = log.arrays
     airframe = robot.airframe
@@ -31,7 +56,7 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     tol = VIOLATION_TOLERANCE
     step_us = np.asarray(log.control_step_us)
     simulated = float(a["time"][-1]) if a["time"].size else 0.0
-    return {
+    metrics = {
         "scenario": scenario.name,
         "seed": scenario.seed,
         "controller": {"name": f"wbc-qp ({scenario.controller.profile})", "integral": scenario.controller.integral},
@@ -71,3 +96,6 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
             "p99": float(np.percentile(step_us, 99)) if step_us.size else 0.0,
         },
     }
+    if "est_position" in a:
+        metrics["estimation"] = estimation_metrics(a)
+    return metrics

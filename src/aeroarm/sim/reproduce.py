@@ -1,6 +1,7 @@
 """The paper's experiments (Section 4): S1 and S2 with and without the integral, each with the paper's gains
-and with the ``tuned`` profile, on the paper's uncertainty; a table beside the paper's numbers and overlay
-figures. Runs execute in parallel worker processes; every run keeps its own run directory."""
+and with the ``tuned`` profile, and S3 (sensors and estimators in the loop) with the integral, on the paper's
+uncertainty; a table beside the paper's numbers and overlay figures. Runs execute in parallel worker
+processes; every run keeps its own run directory."""
 
 from __future__ import annotations
 
@@ -36,7 +37,7 @@ EXPERIMENTS = tuple(
     for scenario in ("s1-setpoint", "s2-tracking")
     for profile in ("paper", "tuned")
     for integral in (True, False)
-)
+) + (Experiment("s3-sensing", "paper", True), Experiment("s3-sensing", "tuned", True))
 
 PAPER_REPORTED = {
     # Section 4, multi-set-point tracking; QP: quadprog, "an average of three iterations per control step".
@@ -103,18 +104,40 @@ def table_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, dict]
     return "\n".join(lines) + "\n"
 
 
+def estimation_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> str:
+    """Estimate-vs-truth errors of the runs with sensing (empty when there are none)."""
+    rows = [e for e in experiments if "estimation" in metrics[e.key]]
+    if not rows:
+        return ""
+    lines = ["State estimation (estimate - truth, RMSE):", "",
+             "| Scenario | Gains | position x, y, z [mm] | attitude [mrad] | tilt [mrad] | yaw [mrad] "
+             "| joints max [mrad] | real-time factor |", "|---|---|---|---|---|---|---|---|"]
+    for e in rows:
+        m = metrics[e.key]
+        est = m["estimation"]
+        lines.append(f"| {e.scenario} | {e.profile} | {_mm(est['rmse_position_m'])} | {1e3 * est['rmse_attitude_rad']:.2f} "
+                     f"| {1e3 * est['rmse_tilt_rad']:.2f} | {1e3 * est['rmse_yaw_rad']:.2f} "
+                     f"| {1e3 * max(est['rmse_joint_rad']):.2f} | {m['real_time_factor']:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
 def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
     """``out/table.md`` and the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png``."""
     from aeroarm.io.figures import write_comparison
     from aeroarm.io.log import read_log
 
     figures = []
-    pairs = {(e.scenario, e.profile) for e in experiments}
-    for scenario, profile in sorted(pairs):
-        runs = {f"integral {'on' if integral else 'off'}": read_log(out / "runs" / Experiment(scenario, profile,
-                                                                                               integral).key / "log.h5")
-                for integral in (True, False) if Experiment(scenario, profile, integral) in experiments}
-        figures += write_comparison(out / "figures", f"{scenario}-{profile}", f"{scenario}, {profile} gains", runs)
+    for scenario in dict.fromkeys(e.scenario for e in experiments):
+        group = [e for e in experiments if e.scenario == scenario]
+        if len({e.integral for e in group}) > 1:  # with vs without the integral, per profile
+            for profile in dict.fromkeys(e.profile for e in group):
+                runs = {f"integral {'on' if e.integral else 'off'}": read_log(out / "runs" / e.key / "log.h5")
+                        for e in group if e.profile == profile}
+                figures += write_comparison(out / "figures", f"{scenario}-{profile}", f"{scenario}, {profile} gains",
+                                            runs)
+        else:  # one integral setting: the profiles side by side
+            runs = {f"{e.profile} gains": read_log(out / "runs" / e.key / "log.h5") for e in group}
+            figures += write_comparison(out / "figures", scenario, scenario, runs)
     seeds = sorted({m["seed"] for m in metrics.values()})
     text = [
         "# aeroarm reproduce: the paper's Section 4 experiments",
@@ -126,6 +149,7 @@ def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[s
         "QP iterations are the solver's own count: quadprog counts the 2 underactuation equalities, DAQP does not.",
         "",
         table_markdown(experiments, metrics),
+        estimation_markdown(experiments, metrics),
         f"Seed {', '.join(map(str, seeds))}. Each run's config, log, metrics and figures are in `runs/KEY/`; the",
         "with/without-integral overlays are in `figures/`.",
         "",

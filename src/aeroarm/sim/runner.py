@@ -19,6 +19,7 @@ from aeroarm.control.wbc import Command, WholeBodyController
 from aeroarm.conventions import E3, rot_z
 from aeroarm.errors import InputError, SimulationError
 from aeroarm.model.dynamics import ControllerModel
+from aeroarm.model.check import static_hover_command
 from aeroarm.model.inverse_kinematics import closest_configuration
 from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState
 from aeroarm.reference.tasks import TaskReference
@@ -26,6 +27,7 @@ from aeroarm.robot.description import RobotDescription
 from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
 from aeroarm.sim.scenario import Scenario, initial_joints
+from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
 
 MAX_TILT_RAD = np.deg2rad(80.0)
@@ -118,29 +120,48 @@ def run(scenario: Scenario, progress: Callable[[float], None] | None = None) -> 
     truth_description, model_description, reference, state = build(scenario)
     plant = MujocoPlant(truth_description, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator)
     controller = WholeBodyController(ControllerModel(model_description), scenario.controller, scenario.control_period)
-    truth = plant.reset(state)
-    controller.reset(truth.robot)
+    # At rest means hovering before t = 0: the held command (and the rotor-lag state) balance the true gravity.
+    truth = plant.reset(state, *static_hover_command(ControllerModel(truth_description), state))
+    sensing = SensingLoop(scenario.sensing, scenario.seed, scenario.control_period) if scenario.sensing.enabled else None
+    feed_estimate = sensing is not None and scenario.sensing.controller_input == "estimate"
+    control_every = scenario.ticks_per(scenario.rates.control_hz)
+    imu_every = scenario.ticks_per(scenario.sensing.imu.rate_hz) if sensing is not None else 0
     log = RunLog()
-    n_steps = int(round(scenario.duration_s * scenario.rates.control_hz))
-    per_control = scenario.physics_steps_per_control
+    n_ticks = int(round(scenario.duration_s * scenario.tick_hz))
+    per_tick = scenario.physics_steps_per_tick
     start = time.perf_counter()
-    for k in range(n_steps + 1):
-        t = k * scenario.control_period
-        ref = reference.at(t)
-        tick = time.perf_counter()
-        try:
-            command = controller.step(truth.robot, ref)
-        except SimulationError as exc:
-            log.status, log.cause = "failed", f"t = {t:.3f} s: {exc}"
+    for k in range(n_ticks + 1):
+        t = k / scenario.tick_hz
+        if sensing is not None and k % imu_every == 0:
+            sensing.imu_tick(plant, truth.robot)
+        if k % control_every == 0:
+            estimate = None
+            if sensing is not None:
+                sensing.encoder_tick(truth.robot.q)
+                estimate = sensing.estimate()
+                if not estimate.is_finite():
+                    log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite state estimate"
+                    break
+            seen = estimate if feed_estimate else truth.robot
+            if k == 0:
+                controller.reset(seen)
+            ref = reference.at(t)
+            tick = time.perf_counter()
+            try:
+                command = controller.step(seen, ref)
+            except SimulationError as exc:
+                log.status, log.cause = "failed", f"t = {t:.3f} s: {exc}"
+                break
+            log.control_step_us.append((time.perf_counter() - tick) * 1e6)
+            record(log, t, truth, ref, command)
+            if sensing is not None:
+                record_estimate(log, sensing, estimate)
+            if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
+                log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
+                break
+        if k == n_ticks:
             break
-        log.control_step_us.append((time.perf_counter() - tick) * 1e6)
-        record(log, t, truth, ref, command)
-        if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
-            log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
-            break
-        if k == n_steps:
-            break
-        truth = plant.step(command.thrusts, command.joint_torques, per_control)
+        truth = plant.step(command.thrusts, command.joint_torques, per_tick)
         cause = divergence(truth)
         if cause is not None:
             log.status, log.cause = "diverged", f"t = {truth.time:.3f} s: {cause}"
@@ -150,6 +171,17 @@ def run(scenario: Scenario, progress: Callable[[float], None] | None = None) -> 
     log.wall_time_s = time.perf_counter() - start
     log.finish()
     return log
+
+
+def record_estimate(log: RunLog, sensing: SensingLoop, estimate: RobotState) -> None:
+    """The state the estimators produced at this control step (the controller's input when fed back)."""
+    log.add(
+        est_position=estimate.position,
+        est_rotation=estimate.rotation,
+        est_nu=estimate.nu,
+        est_q=estimate.q,
+        est_gyro_bias=sensing.navigation.gyro_bias,
+    )
 
 
 def record(log: RunLog, t: float, truth: PlantState, ref, command: Command) -> None:

@@ -12,10 +12,14 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from aeroarm.control.config import ControllerConfig
 from aeroarm.errors import InputError, describe_validation_error
+from aeroarm.tree import deep_merge, set_dotted
+from aeroarm.estimation import check_gain_stability
+from aeroarm.sensors import check_rates
+from aeroarm.sim.sensing import SensingConfig
 from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
 
-BUNDLED = ("s1-setpoint", "s2-tracking")
+BUNDLED = ("s1-setpoint", "s2-tracking", "s3-sensing")
 
 Point = tuple[float, float, float]
 
@@ -163,64 +167,101 @@ class Scenario(BaseModel):
     actuators: ActuatorOverrides = ActuatorOverrides()
     rates: Rates = Rates()
     controller: ControllerConfig = ControllerConfig()
+    sensing: SensingConfig = SensingConfig()
 
     @property
     def control_period(self) -> float:
         return 1.0 / self.rates.control_hz
 
     @property
-    def physics_steps_per_control(self) -> int:
-        return int(round(self.rates.physics_hz / self.rates.control_hz))
+    def tick_hz(self) -> float:
+        """The loop's tick: the control rate, or the IMU rate when sensing and faster."""
+        imu = self.sensing.imu.rate_hz if self.sensing.enabled else 0.0
+        return max(self.rates.control_hz, imu)
+
+    def ticks_per(self, rate_hz: float) -> int:
+        """Loop ticks per period of ``rate_hz`` (a divisor of the tick rate)."""
+        return int(round(self.tick_hz / rate_hz))
+
+    @property
+    def physics_steps_per_tick(self) -> int:
+        return int(round(self.rates.physics_hz / self.tick_hz))
 
 
-def _set(tree: dict[str, Any], dotted: str, value: Any) -> None:
-    """Set ``a.b.0.c = value`` in a YAML tree (integers index lists; missing sections are created)."""
-    keys = dotted.split(".")
-    node: Any = tree
-    for depth, key in enumerate(keys):
-        last = depth == len(keys) - 1
-        if isinstance(node, list):
-            if not (key.isdigit() and int(key) < len(node)):
-                raise InputError(f"--set {dotted}: '{key}' is not an index of a list of {len(node)}")
-            key = int(key)
-        elif not isinstance(node, dict):
-            raise InputError(f"--set {dotted}: '{keys[depth - 1]}' is not a section")
-        if last:
-            node[key] = value
-        else:
-            if isinstance(node, dict):
-                node = node.setdefault(key, {})
-            else:
-                node = node[key]
-
-
-def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
-    """A bundled scenario name or a YAML path, with ``key.sub=value`` overrides (values parsed as YAML)."""
+def _scenario_path(name_or_path: str, relative_to: Path | None = None) -> Path:
     if name_or_path in BUNDLED:
-        path = Path(str(resources.files("aeroarm") / "scenarios" / f"{name_or_path}.yaml"))
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise InputError(f"{name_or_path}: no such scenario file (bundled: {', '.join(BUNDLED)})")
+        return Path(str(resources.files("aeroarm") / "scenarios" / f"{name_or_path}.yaml"))
+    path = Path(name_or_path)
+    if relative_to is not None and not path.is_absolute():
+        path = relative_to / path
+    if not path.is_file():
+        raise InputError(f"{name_or_path}: no such scenario file (bundled: {', '.join(BUNDLED)})")
+    return path
+
+
+def _read_tree(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """The YAML mapping of ``path``, on top of its ``extends:`` parent (a bundled name or a relative path)."""
+    if path.resolve() in seen:
+        raise InputError(f"{path}: extends: circular chain of scenario files")
     try:
         raw = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as exc:
         raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from exc
     if not isinstance(raw, dict):
         raise InputError(f"{path}: expected a mapping of scenario fields")
+    parent = raw.pop("extends", None)
+    if parent is None:
+        return raw
+    if not isinstance(parent, str):
+        raise InputError(f"{path}: extends: expected a bundled scenario name or a YAML path")
+    return deep_merge(_read_tree(_scenario_path(parent, path.parent), (*seen, path.resolve())), raw)
+
+
+def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
+    """A bundled scenario name or a YAML path, with ``key.sub=value`` overrides (values parsed as YAML).
+
+    A file may start from another with ``extends: NAME_OR_PATH``: its own fields merge on top (mappings key
+    by key; lists, such as waypoint segments, are replaced whole).
+    """
+    path = _scenario_path(name_or_path)
+    raw = _read_tree(path)
     for item in overrides:
         if "=" not in item:
             raise InputError(f"--set {item}: expected key=value")
         key, text = item.split("=", 1)
-        _set(raw, key.strip(), yaml.safe_load(text))
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise InputError(f"--set {item}: the value is not valid YAML") from exc
+        set_dotted(raw, key.strip(), value)
     try:
         scenario = Scenario.model_validate(raw)
     except ValidationError as exc:
         raise InputError(describe_validation_error(str(path), exc)) from exc
-    ratio = scenario.rates.physics_hz / scenario.rates.control_hz
-    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        raise InputError(f"{path}: rates: physics_hz must be an integer multiple of control_hz")
+    _check_schedule(scenario, str(path))
     return scenario
+
+
+def _integer_multiple(high: float, low: float) -> bool:
+    ratio = high / low
+    return round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * ratio
+
+
+def _check_schedule(scenario: Scenario, source: str) -> None:
+    """Rates must nest: physics on the loop tick, control/IMU/GNSS on integer ratios; estimator gains stable."""
+    rates, sensing = scenario.rates, scenario.sensing
+    if sensing.enabled:
+        try:
+            check_rates(sensing.imu, sensing.gnss, rates.control_hz)
+        except ValueError as exc:
+            raise InputError(f"{source}: sensing.{exc}") from exc
+        try:
+            check_gain_stability(sensing.estimator, sensing.gnss.rate_hz)
+        except ValueError as exc:
+            raise InputError(f"{source}: sensing.estimator.{exc}") from exc
+    if not _integer_multiple(rates.physics_hz, scenario.tick_hz):
+        what = "control_hz and sensing.imu.rate_hz" if sensing.enabled else "control_hz"
+        raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
 
 
 def scenario_yaml(scenario: Scenario) -> str:
