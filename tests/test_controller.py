@@ -186,3 +186,13 @@ def test_tuned_profile_sets_defaults_and_explicit_fields_win() -> None:
     overridden = ControllerConfig.model_validate({"profile": "tuned", "gains": {"kp_ee": [1.0, 2.0, 3.0]}})
     assert overridden.gains.kp_ee == (1.0, 2.0, 3.0)
     assert overridden.model_dump()["regularisation"] == dumped["regularisation"]
+
+
+def test_rotor_lag_beyond_the_delay_margin_is_flagged() -> None:
+    """Paper gains with 0.06 s rotor lag oscillate (the QP bounds nu_dot_r, not the real qddot): the run still
+    finishes, but the joint-limit overruns are counted on the measured angles and reported as a warning."""
+    scenario = load_scenario("s2-tracking", ["actuators.motor_time_constant=0.06", "duration_s=12"])
+    truth, _, _, _ = build(scenario)
+    metrics = compute_metrics(scenario, truth, run(scenario))
+    assert metrics["violations"]["joint_position"] > 0
+    assert any(w.startswith("joint_position limit exceeded") for w in metrics["warnings"])

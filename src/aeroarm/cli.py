@@ -58,6 +58,8 @@ def _run(args: argparse.Namespace) -> int:
         print("  rmse ee (base) [mm] " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_ee_base_m"]))
         print(f"  mean |yaw error|    {metrics['mean_abs_yaw_error_rad']:.4f} rad")
         print(f"  violations          {metrics['violations']}")
+        for warning in metrics["warnings"]:
+            print(f"  warning             {warning}")
         print(f"  written to          {out}")
     if metrics["status"] != "ok":
         print(f"aeroarm: simulation {metrics['status']}: {metrics['cause']}", file=sys.stderr)

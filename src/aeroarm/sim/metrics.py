@@ -98,4 +98,15 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     }
     if "est_position" in a:
         metrics["estimation"] = estimation_metrics(a)
+    metrics["warnings"] = run_warnings(metrics)
     return metrics
+
+
+def run_warnings(metrics: dict) -> list[str]:
+    """Plain-language flags of a run that finished but should not be trusted blindly (status stays "ok")."""
+    warnings = [f"{limit} limit exceeded on {count} control steps" for limit, count in metrics["violations"].items()
+                if count]
+    qp = metrics["qp"]
+    if qp["fallbacks"]:
+        warnings.append(f"QP fallback on {qp['fallbacks']} control steps (see qp_fallback in the log)")
+    return warnings
