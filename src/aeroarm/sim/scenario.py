@@ -50,49 +50,39 @@ class EndEffectorMove(_Move):
     target: Point | Literal["home"]
 
 
-def _check_sequence(moves: list[_Move]) -> None:
-    for k in range(1, len(moves)):
-        if moves[k].t_start < moves[k - 1].t_end:
-            raise ValueError(f"segment {k} starts at {moves[k].t_start} s, before segment {k - 1} ends")
-
-
-class BaseTrack(BaseModel):
-    """Desired base position p_B,d, world frame [m]: start, then quintic moves."""
+class _Track(BaseModel):
+    """A start value, then time-ordered, non-overlapping quintic moves (``segments``)."""
 
     model_config = ConfigDict(extra="forbid")
+
+    @model_validator(mode="after")
+    def _sequence(self):
+        moves = self.segments
+        for k in range(1, len(moves)):
+            if moves[k].t_start < moves[k - 1].t_end:
+                raise ValueError(f"segment {k} starts at {moves[k].t_start} s, before segment {k - 1} ends")
+        return self
+
+
+class BaseTrack(_Track):
+    """Desired base position p_B,d, world frame [m]."""
+
     start: Point = (0.0, 0.0, 1.0)
     segments: list[BaseMove] = []
 
-    @model_validator(mode="after")
-    def _sequence(self):
-        _check_sequence(self.segments)
-        return self
 
+class YawTrack(_Track):
+    """Desired yaw psi_d [rad] about world z (continuous, not wrapped)."""
 
-class YawTrack(BaseModel):
-    """Desired yaw psi_d [rad] about world z (continuous, not wrapped): start, then quintic moves."""
-
-    model_config = ConfigDict(extra="forbid")
     start: float = 0.0
     segments: list[YawMove] = []
 
-    @model_validator(mode="after")
-    def _sequence(self):
-        _check_sequence(self.segments)
-        return self
 
-
-class EndEffectorTrack(BaseModel):
+class EndEffectorTrack(_Track):
     """Desired end-effector position p_E,d^B, base frame [m]; ``home`` is its position at q_home."""
 
-    model_config = ConfigDict(extra="forbid")
     start: Point | Literal["home"] = "home"
     segments: list[EndEffectorMove] = []
-
-    @model_validator(mode="after")
-    def _sequence(self):
-        _check_sequence(self.segments)
-        return self
 
     def waypoints(self, ee_home: np.ndarray) -> list[tuple[str, np.ndarray]]:
         """(field name, point [m]) of the start and of every target, ``home`` resolved."""
