@@ -7,6 +7,7 @@ from importlib.metadata import version
 from pathlib import Path
 
 import h5py
+import numpy as np
 
 from aeroarm.sim.runner import RunLog
 
@@ -16,7 +17,8 @@ PACKAGES = ("aeroarm", "mujoco", "pin", "numpy", "daqp", "quadprog")
 def write_log(path: Path, log: RunLog, config_yaml: str, seed: int) -> None:
     with h5py.File(path, "w") as f:
         for name, values in log.arrays.items():
-            f.create_dataset(name, data=values)
+            # Text columns (e.g. qp_status) are stored as UTF-8 byte strings, which HDF5 supports natively.
+            f.create_dataset(name, data=np.char.encode(values, "utf-8") if values.dtype.kind == "U" else values)
         f.attrs["config_yaml"] = config_yaml
         f.attrs["seed"] = seed
         f.attrs["status"] = log.status
@@ -28,9 +30,8 @@ def write_log(path: Path, log: RunLog, config_yaml: str, seed: int) -> None:
 
 
 def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
-    """One CSV per logged quantity (time in the first column; vectors and matrices flattened per step)."""
-    import numpy as np
-
+    """One CSV per logged quantity (time in the first column; vectors and matrices flattened per step; text
+    columns quoted)."""
     data = read_log(log_path)
     time = data["time"]
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -38,11 +39,15 @@ def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
     for name, values in data.items():
         if name in ("attrs", "time"):
             continue
-        flat = np.asarray(values, dtype=float).reshape(len(time), -1)
-        columns = [name] if flat.shape[1] == 1 else [f"{name}_{i}" for i in range(flat.shape[1])]
         path = out_dir / f"{name}.csv"
-        np.savetxt(path, np.column_stack([time, flat]), delimiter=",", header=",".join(["time", *columns]),
-                   comments="")
+        if values.dtype.kind == "S":
+            lines = ["time," + name] + [f'{float(t)!r},"{v.decode()}"' for t, v in zip(time, values)]
+            path.write_text("\n".join(lines) + "\n")
+        else:
+            flat = np.asarray(values, dtype=float).reshape(len(time), -1)
+            columns = [name] if flat.shape[1] == 1 else [f"{name}_{i}" for i in range(flat.shape[1])]
+            np.savetxt(path, np.column_stack([time, flat]), delimiter=",", header=",".join(["time", *columns]),
+                       comments="")
         written.append(path)
     return written
 

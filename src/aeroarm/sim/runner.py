@@ -202,6 +202,7 @@ def record(log: RunLog, t: float, truth: PlantState, ref, command: Command) -> N
         integral_velocity_error=command.integral_velocity_error,
         qp_iterations=command.qp_iterations,
         qp_solve_time_us=command.qp_solve_time_us,
+        qp_status=command.qp_status,
         qp_ok=command.fallback == 0,
         qp_fallback=command.fallback,
         qp_active=command.active_set,
