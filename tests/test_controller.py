@@ -121,6 +121,14 @@ def test_stress_lowered_thrust_limit_stays_finite_and_bounded(thrust_max: float)
     assert metrics["violations"]["thrust"] == 0
     if thrust_max < 5.8:
         assert log.arrays["active_thrust"].sum() > 0  # the thrust rows really worked
+    # The logged active set agrees with the applied commands: rows 0..3 are F_i <= F_max, rows 4..7 F_i >= F_min.
+    names = log.attrs["qp_active_rows"].split(",")
+    thrust_rows = [i for i, n in enumerate(names) if n == "thrust"]
+    active = log.arrays["qp_active"][:, thrust_rows]
+    solved = log.arrays["qp_fallback"] == 0
+    at_max, at_min = np.isclose(thrusts, thrust_max, atol=1e-6), np.isclose(thrusts, 0.0, atol=1e-6)
+    np.testing.assert_array_equal(active[solved, :4], at_max[solved])
+    np.testing.assert_array_equal(active[solved, 4:], at_min[solved])
 
 
 def test_nominal_hover_holds_within_a_millimetre() -> None:
