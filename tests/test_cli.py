@@ -187,3 +187,60 @@ def test_reproduce_bad_override_exit_2_and_nothing_written(tmp_path: Path) -> No
     result = run_cli("reproduce", "--out", str(out), "--set", "uncertainty.mass_scale=-1")
     assert result.returncode == 2 and "uncertainty.mass_scale" in result.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_robot_with_a_continuous_joint_runs(robot_copy: Path, tmp_path: Path) -> None:
+    urdf = robot_copy / "robot.urdf"
+    text = urdf.read_text()
+    turret = text.index('<joint name="turret" type="revolute">')
+    limit_start = text.index("<limit", turret)
+    limit_end = text.index("/>", limit_start) + 2
+    text = (text[:turret] + '<joint name="turret" type="continuous">' + text[turret + 38:limit_start]
+            + '<limit effort="1.6" velocity="10"/>' + text[limit_end:])
+    urdf.write_text(text)
+    out = tmp_path / "run"
+    result = run_cli("run", "s1-setpoint", "--set", f"robot={robot_copy}", "--set", "duration_s=0.3", "--out", str(out),
+                     "--json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.strip().splitlines()[-1])["status"] == "ok"
+
+
+@pytest.mark.parametrize(
+    ("override", "field"),
+    [
+        ("seed=-1", "seed"),
+        ("duration_s=.inf", "duration_s"),
+        ("initial.yaw=.nan", "initial.yaw"),
+        ("initial.joints=[0, 0]", "initial.joints"),
+        ("controller.joint_limits.margin_rad=3", "controller.joint_limits.margin_rad"),
+    ],
+)
+def test_non_finite_and_inconsistent_values_exit_2(tmp_path: Path, override: str, field: str) -> None:
+    out = tmp_path / "run"
+    result = run_cli("run", "s1-setpoint", "--set", override, "--out", str(out))
+    assert result.returncode == 2 and field in result.stderr and "Traceback" not in result.stderr
+    assert not out.exists()
+
+
+def test_out_never_replaces_a_foreign_directory(tmp_path: Path) -> None:
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "thesis.tex").write_text("precious")
+    for out in (str(foreign), str(tmp_path / "mine" / "..")):
+        result = run_cli("run", "s1-setpoint", "--set", "duration_s=0.1", "--out", out)
+        assert result.returncode == 2 and "--out" in result.stderr
+    assert (foreign / "thesis.tex").read_text() == "precious"
+    run_dir = tmp_path / "run"
+    for _ in range(2):  # an aeroarm run directory is replaced
+        assert run_cli("run", "s1-setpoint", "--set", "duration_s=0.1", "--out", str(run_dir)).returncode == 0
+    assert (run_dir / "metrics.json").is_file()
+
+
+def test_controller_failure_at_the_first_step_is_reported(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    result = run_cli("run", "s1-setpoint", "--set", "controller.thrust_direction_min_norm=100", "--out", str(out),
+                     "--json")
+    assert result.returncode == 1 and "desired thrust direction undefined" in result.stderr
+    metrics = json.loads(result.stdout.strip().splitlines()[-1])
+    assert metrics["status"] == "failed" and metrics["rmse_base_m"] is None
+    assert json.loads((out / "metrics.json").read_text()) == metrics

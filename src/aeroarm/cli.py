@@ -35,7 +35,7 @@ def _model_check(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from aeroarm.io.run_dir import staged_directory, write_run_files
+    from aeroarm.io.run_dir import check_output_directory, staged_directory, write_run_files
     from aeroarm.sim.metrics import compute_metrics
     from aeroarm.sim.runner import build, run
     from aeroarm.sim.scenario import load_scenario
@@ -44,7 +44,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         overrides.append(f"seed={args.seed}")
     scenario = load_scenario(args.scenario, overrides)
-    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    out = check_output_directory(Path(args.out) if args.out else Path("runs") / scenario.name)
     truth, _, _, _ = build(scenario)  # validates the robot and the waypoints before anything is written
     log = run(scenario, progress=_progress(scenario.duration_s, quiet=args.quiet))
     metrics = compute_metrics(scenario, truth, log)
@@ -54,10 +54,11 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(metrics))
     else:
         print(f"{scenario.name}: {metrics['status']} {metrics['cause']}".rstrip())
-        print("  rmse base [mm]      " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_base_m"]))
-        print("  rmse ee (base) [mm] " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_ee_base_m"]))
-        print(f"  mean |yaw error|    {metrics['mean_abs_yaw_error_rad']:.4f} rad")
-        print(f"  violations          {metrics['violations']}")
+        if metrics["rmse_base_m"] is not None:
+            print("  rmse base [mm]      " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_base_m"]))
+            print("  rmse ee (base) [mm] " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_ee_base_m"]))
+            print(f"  mean |yaw error|    {metrics['mean_abs_yaw_error_rad']:.4f} rad")
+            print(f"  violations          {metrics['violations']}")
         for warning in metrics["warnings"]:
             print(f"  warning             {warning}")
         print(f"  written to          {out}")
@@ -70,10 +71,10 @@ def _run(args: argparse.Namespace) -> int:
 def _reproduce(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from aeroarm.io.run_dir import staged_directory
+    from aeroarm.io.run_dir import check_output_directory, staged_directory
     from aeroarm.sim.reproduce import EXPERIMENTS, run_all, write_report
 
-    out = Path(args.out)
+    out = check_output_directory(Path(args.out))
 
     def done(key: str, metrics: dict) -> None:
         if not args.quiet:

@@ -25,7 +25,7 @@ Triple = Annotated[tuple[float, float, float], AfterValidator(_positive)]
 class Gains(BaseModel):
     """Diagonal gains of the outer loop (paper eqs. outer_loop_pd, thrust_dir_pd)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     kp_base: Triple = (4.0, 4.0, 9.0)
     kv_base: Triple = (4.0, 4.0, 6.0)
     kp_yaw: Triple = (9.0, 9.0, 9.0)
@@ -39,7 +39,7 @@ class Gains(BaseModel):
 class TaskWeights(BaseModel):
     """W1 = blkdiag(base, yaw, end effector, thrust direction), per axis (paper eq. joints_qp)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     base: Triple = (100.0, 100.0, 100.0)
     yaw: Triple = (50.0, 50.0, 50.0)
     ee: Triple = (500.0, 500.0, 500.0)
@@ -49,7 +49,7 @@ class TaskWeights(BaseModel):
 class Regularisation(BaseModel):
     """||nu_dot + lambda nu||^2_W2 with W2 and lambda per block: base position, base attitude, joints."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     weight_base_position: float = Field(100.0, gt=0.0)
     weight_base_attitude: float = Field(50.0, gt=0.0)
     weight_joints: float = Field(0.01, gt=0.0)
@@ -64,7 +64,7 @@ class IntegralAction(BaseModel):
     ``saturation`` bounds the integral force L s per coordinate to that fraction of the actuator authority
     (anti-windup, METHODS.md §8)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     mass_gain: float = Field(10.0, gt=0.0)
     identity_gain: float = Field(0.001, ge=0.0)
     saturation: float = Field(0.3, gt=0.0, le=1.0)
@@ -73,7 +73,7 @@ class IntegralAction(BaseModel):
 class JointLimitRows(BaseModel):
     """Joint position rows (METHODS.md §3): Del Prete viability (hard), optional exponential barrier."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     margin_rad: float = Field(0.0262, ge=0.0)
     braking_acceleration: float = Field(40.0, gt=0.0)
     barrier_gain: float | None = Field(None, gt=0.0)
@@ -82,7 +82,7 @@ class JointLimitRows(BaseModel):
 class Posture(BaseModel):
     """Optional weak joint posture task for the arm's null space (off in the paper profile)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     enabled: bool = False
     weight: float = Field(0.1, gt=0.0)
     kp: float = Field(4.0, gt=0.0)
@@ -104,7 +104,7 @@ class ControllerConfig(BaseModel):
     any field given explicitly overrides the profile's value.
     """
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     profile: Literal["paper", "tuned"] = "paper"
     integral: bool = True
     solver: Literal["daqp", "quadprog"] = "daqp"
@@ -115,6 +115,13 @@ class ControllerConfig(BaseModel):
     joint_limits: JointLimitRows = JointLimitRows()
     posture: Posture = Posture()
     thrust_direction_min_norm: float = Field(0.5, gt=0.0)
+
+    @property
+    def label(self) -> str:
+        """The profile's name, with ", modified" when a field the profile sets was changed (integral and solver
+        are choices of their own)."""
+        pure = ControllerConfig(profile=self.profile, integral=self.integral, solver=self.solver)
+        return self.profile if pure == self else f"{self.profile}, modified"
 
     @model_validator(mode="before")
     @classmethod

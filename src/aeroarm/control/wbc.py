@@ -166,6 +166,8 @@ class WholeBodyController:
             thrusts = thrust_map @ u
             torques = u[6:].copy()
             active = problem.active_set(nu_dot_r)
+            if fallback == FALLBACK_NO_JOINT_ROWS:  # those rows were not in the problem solved
+                active &= np.array([n != "joint_position" for n in problem.ineq_names])
         else:
             # Safe command: nu_dot_r = 0 without the integral (u = C nu + G), clipped to the actuator limits;
             # the integral restarts from the current velocity.

@@ -36,7 +36,7 @@ class EstimatorConfig(BaseModel):
     ``reference="gravity"``: a_I_hat := g e3, the Mahony passive filter (only valid when pddot ~ 0).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     k_R: float = Field(default=1.0, gt=0.0, description="attitude innovation gain [1/s]")
     k_v: float = Field(default=0.3, ge=0.0, description="velocity-error gain [1/s]")
@@ -125,9 +125,10 @@ class NavigationFilter:
 
     Contract: the filter is built at the time t_0 of the first GNSS fix, with ``rotation0`` the true initial
     attitude (yaw is unobservable) and ``position0``/``velocity0`` that fix. Then call :meth:`step` at every IMU
-    tick from t_0 on, passing the GNSS fix of that tick when there is one. Each IMU sample is held over the
-    following period (zero-order hold), so after a step the estimate refers to the time of that step's
-    samples and the GNSS correction is time-aligned.
+    tick from t_0 on, passing the GNSS fix of that tick when there is one. Each IMU sample (taken at the end of
+    its period) propagates the estimate over that period, so after a step the estimate refers to the time of
+    that step's samples and the GNSS correction is time-aligned. In closed loop this matters: the command
+    changes at the ticks, and the sample at t_k is the one taken under the command held over [t_k-1, t_k].
     """
 
     def __init__(
@@ -200,18 +201,20 @@ class NavigationFilter:
         return self._a_m, self._w_m
 
     def update_imu(self, accel_reading: ArrayLike, gyro_reading: ArrayLike) -> None:
-        """Advance one IMU period with the previous sample, then store this one (METHODS.md §1.3).
+        """Store this sample and advance one IMU period with it (METHODS.md §1.3); the first sample, at t_0,
+        only initialises.
 
         Args:
             accel_reading: accelerometer output in MATLAB sign, -(specific force) [m/s^2, body].
             gyro_reading: gyroscope output [rad/s, body].
         """
-        if self._a_m is not None and self._w_m is not None:
-            a_w = self.attitude.rotation @ (self._a_m - self._ba) - GRAVITY * E3
-            self.translation.propagate(a_w, self.dt)
-            self.attitude.propagate(self._w_m, self.dt)
+        first = self._a_m is None
         self._a_m = specific_force(accel_reading)
         self._w_m = np.array(gyro_reading, dtype=float)
+        if not first:  # in METHODS.md §1.3's order: attitude first, then the acceleration in the world
+            self.attitude.propagate(self._w_m, self.dt)
+            a_w = self.attitude.rotation @ (self._a_m - self._ba) - GRAVITY * E3
+            self.translation.propagate(a_w, self.dt)
 
     def update_gnss(self, position_fix: ArrayLike, velocity_fix: ArrayLike) -> None:
         """Sample-and-correct with the GNSS fix (p_G [m], v_G [m/s], world ENU) of the latest IMU tick."""

@@ -3,6 +3,7 @@ package versions, seed and status as attributes."""
 
 from __future__ import annotations
 
+import csv
 from importlib.metadata import version
 from pathlib import Path
 
@@ -41,8 +42,10 @@ def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
             continue
         path = out_dir / f"{name}.csv"
         if values.dtype.kind == "S":
-            lines = ["time," + name] + [f'{float(t)!r},"{v.decode()}"' for t, v in zip(time, values)]
-            path.write_text("\n".join(lines) + "\n")
+            with path.open("w", newline="") as f:
+                writer = csv.writer(f)
+                writer.writerow(["time", name])
+                writer.writerows((repr(float(t)), v.decode()) for t, v in zip(time, values))
         else:
             flat = np.asarray(values, dtype=float).reshape(len(time), -1)
             columns = [name] if flat.shape[1] == 1 else [f"{name}_{i}" for i in range(flat.shape[1])]

@@ -23,7 +23,8 @@ class IKSolution:
 
 def closest_configuration(model: ControllerModel, target: Vector, q_min: Vector, q_max: Vector,
                           starts: list[Vector]) -> IKSolution:
-    """The joint angles in [q_min, q_max] that bring the end effector closest to ``target`` (base frame, m).
+    """The joint angles in [q_min, q_max] (inf for continuous joints) that bring the end effector closest to
+    ``target`` (base frame, m).
 
     Bounded least squares (trust-region reflective) from each of ``starts`` and from a few deterministic
     random starts; the best local solution is returned, so a large distance means "not reachable" with
@@ -38,7 +39,8 @@ def closest_configuration(model: ControllerModel, target: Vector, q_min: Vector,
         return model.arm_kinematics(q, zero)[1]
 
     rng = np.random.default_rng(0)  # a fixed search pattern, independent of the scenario seed
-    candidates = [np.clip(s, q_min, q_max) for s in starts] + list(rng.uniform(q_min, q_max, (N_RANDOM_STARTS, len(q_min))))
+    low, high = np.maximum(q_min, -np.pi), np.minimum(q_max, np.pi)  # continuous joints: one turn is enough
+    candidates = [np.clip(s, q_min, q_max) for s in starts] + list(rng.uniform(low, high, (N_RANDOM_STARTS, len(q_min))))
     best: IKSolution | None = None
     for q0 in candidates:
         fit = least_squares(residual, q0, jac=jacobian, bounds=(q_min, q_max), xtol=1e-12, ftol=1e-12, gtol=1e-12)

@@ -15,6 +15,10 @@ from aeroarm.sim.runner import RunLog
 from aeroarm.sim.scenario import Scenario
 
 VIOLATION_TOLERANCE = 1e-6
+MEASURED_KEYS = ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "final_ee_error_m",
+                 "final_yaw_error_rad", "qp", "violations", "extremes", "wall_time_s", "real_time_factor",
+                 "control_step_us")
+"""Keys that are null in the metrics of a run that stopped before its first logged control step."""
 
 
 def _rmse(error: np.ndarray) -> list[float]:
@@ -47,6 +51,16 @@ def estimation_metrics(a: dict[str, np.ndarray]) -> dict:
 
 def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     a = log.arrays
+    header = {
+        "scenario": scenario.name,
+        "seed": scenario.seed,
+        "controller": {"name": f"wbc-qp ({scenario.controller.label})", "integral": scenario.controller.integral},
+        "duration_s": 0.0,
+        "status": log.status,
+        "cause": log.cause,
+    }
+    if "time" not in a:  # stopped before its first control step was logged: nothing to measure
+        return {**header, **dict.fromkeys(MEASURED_KEYS), "warnings": []}
     airframe = robot.airframe
     base_error = a["ref_base_position"] - a["base_position"]
     ee_error = a["ref_ee_position_base"] - a["ee_position_base"]
@@ -55,14 +69,10 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     thrusts, torques, q = a["thrusts"], a["joint_torques"], a["q"]
     tol = VIOLATION_TOLERANCE
     step_us = np.asarray(log.control_step_us)
-    simulated = float(a["time"][-1]) if a["time"].size else 0.0
+    simulated = float(a["time"][-1])
     metrics = {
-        "scenario": scenario.name,
-        "seed": scenario.seed,
-        "controller": {"name": f"wbc-qp ({scenario.controller.profile})", "integral": scenario.controller.integral},
+        **header,
         "duration_s": simulated,
-        "status": log.status,
-        "cause": log.cause,
         "rmse_base_m": _rmse(base_error),
         "rmse_ee_base_m": _rmse(ee_error),
         "mean_abs_yaw_error_rad": float(np.mean(np.abs(yaw_error))),

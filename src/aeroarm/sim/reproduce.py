@@ -11,6 +11,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+from aeroarm.errors import InputError
 from aeroarm.io.run_dir import write_run_files
 from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import build, run
@@ -64,6 +65,9 @@ def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overri
     """Metrics by experiment key (in the order of ``experiments``); run directories in ``out/runs/KEY``.
     ``overrides`` (``key=value``) apply to every experiment; ``done(key, metrics)`` is called as each finishes."""
     overrides = list(overrides)
+    for item in overrides:
+        if item.split("=", 1)[0].strip() in ("controller.profile", "controller.integral", "controller"):
+            raise InputError(f"--set {item}: reproduce sets controller.profile and controller.integral itself")
     for experiment in experiments:  # bad input fails here, before any simulation starts
         build(load_scenario(experiment.scenario, [*experiment.overrides, *overrides]))
     context = multiprocessing.get_context("spawn")
@@ -96,6 +100,10 @@ def table_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, dict]
                          f"| — | {p['qp_iterations']:.1f} (quadprog) | 0 |")
             reported_done.add(key)
         m = metrics[e.key]
+        if m["rmse_base_m"] is None:  # stopped before its first control step
+            lines.append(f"| {e.scenario} | {e.profile} | {'on' if e.integral else 'off'} | {m['status']}: "
+                         f"{m['cause']} |" + " — |" * 6)
+            continue
         violations = sum(m["violations"].values())
         lines.append(f"| {e.scenario} | {e.profile} | {'on' if e.integral else 'off'} | {m['status']} | "
                      f"{_mm(m['rmse_base_m'])} | {_mm(m['rmse_ee_base_m'])} | {m['mean_abs_yaw_error_rad']:.4f} | "

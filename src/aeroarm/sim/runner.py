@@ -90,6 +90,9 @@ def build(scenario: Scenario) -> tuple[RobotDescription, RobotDescription, TaskR
         perturb(truth, u.links, u.mass_scale, u.inertia_scale, u.drop_products_of_inertia) if u.enabled else truth
     )
     q0 = initial_joints(scenario, truth.airframe.home_posture)
+    if q0.shape != (truth.n_joints,) or np.any(q0 < truth.q_min) or np.any(q0 > truth.q_max):
+        raise InputError(f"initial.joints: expected {truth.n_joints} angles [rad] inside the joint limits "
+                         f"{np.round(truth.q_min, 3).tolist()} .. {np.round(truth.q_max, 3).tolist()}, got {q0.tolist()}")
     arm = ControllerModel(truth)
     ee_home, _, _ = arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
     check_reachable(scenario, truth, arm, ee_home)
@@ -105,6 +108,9 @@ def check_reachable(scenario: Scenario, robot: RobotDescription, arm: Controller
     margin (the true arm's kinematics); otherwise an :class:`InputError` names the waypoint."""
     margin = scenario.controller.joint_limits.margin_rad
     q_min, q_max = robot.q_min + margin, robot.q_max - margin
+    if np.any(q_min >= q_max):
+        joint = robot.joint_names[int(np.argmax(q_min >= q_max))]
+        raise InputError(f"controller.joint_limits.margin_rad = {margin} rad leaves no range for joint '{joint}'")
     starts = [robot.airframe.home_posture]
     for name, point in scenario.reference.end_effector.waypoints(ee_home):
         solution = closest_configuration(arm, point, q_min, q_max, starts)

@@ -27,7 +27,7 @@ Point = tuple[float, float, float]
 class _Move(BaseModel):
     """One quintic move to ``target`` over [t_start, t_end] s (zero velocity and acceleration at both ends)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     t_start: float = Field(ge=0.0)
     t_end: float = Field(gt=0.0)
 
@@ -53,7 +53,7 @@ class EndEffectorMove(_Move):
 class _Track(BaseModel):
     """A start value, then time-ordered, non-overlapping quintic moves (``segments``)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     @model_validator(mode="after")
     def _sequence(self):
@@ -94,7 +94,7 @@ class EndEffectorTrack(_Track):
 class ReferenceSpec(BaseModel):
     """The outer loop's task references (paper Section 4): base position, yaw, end effector."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     base: BaseTrack = BaseTrack()
     yaw: YawTrack = YawTrack()
     end_effector: EndEffectorTrack = EndEffectorTrack()
@@ -113,7 +113,7 @@ class ReferenceSpec(BaseModel):
 class Uncertainty(BaseModel):
     """The controller model's mismatch (the plant is the true description). Default: the paper's."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     enabled: bool = True
     links: list[str] | None = None
     mass_scale: float = Field(0.9, gt=0.0)
@@ -124,13 +124,13 @@ class Uncertainty(BaseModel):
 class ActuatorOverrides(BaseModel):
     """Changes to the robot's airframe for this scenario (plant and model alike); null keeps the robot's."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     thrust_range: tuple[float, float] | None = None
     motor_time_constant: float | None = Field(None, gt=0.0)
 
 
 class Rates(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     physics_hz: float = Field(1000.0, gt=0.0)
     control_hz: float = Field(200.0, gt=0.0)
 
@@ -138,19 +138,19 @@ class Rates(BaseModel):
 class InitialState(BaseModel):
     """At rest; base position [m] (world), yaw [rad]; joints at the robot's home posture unless given."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     base_position: tuple[float, float, float] = (0.0, 0.0, 1.0)
     yaw: float = 0.0
     joints: list[float] | None = None
 
 
 class Scenario(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     name: str
     robot: str = "default"
     reference: ReferenceSpec = ReferenceSpec()
     duration_s: float = Field(gt=0.0)
-    seed: int = 0
+    seed: int = Field(0, ge=0)
     integrator: Literal["rk4", "euler", "implicitfast"] = "rk4"
     initial: InitialState = InitialState()
     uncertainty: Uncertainty = Uncertainty()
@@ -194,9 +194,11 @@ def _read_tree(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
     if path.resolve() in seen:
         raise InputError(f"{path}: extends: circular chain of scenario files")
     try:
-        raw = yaml.safe_load(path.read_text()) or {}
+        raw = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
     except yaml.YAMLError as exc:
         raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot be read as UTF-8 text ({exc.__class__.__name__})") from exc
     if not isinstance(raw, dict):
         raise InputError(f"{path}: expected a mapping of scenario fields")
     parent = raw.pop("extends", None)
@@ -204,7 +206,11 @@ def _read_tree(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
         return raw
     if not isinstance(parent, str):
         raise InputError(f"{path}: extends: expected a bundled scenario name or a YAML path")
-    return deep_merge(_read_tree(_scenario_path(parent, path.parent), (*seen, path.resolve())), raw)
+    try:
+        parent_path = _scenario_path(parent, path.parent)
+    except InputError as exc:
+        raise InputError(f"{path}: extends: {exc}") from exc
+    return deep_merge(_read_tree(parent_path, (*seen, path.resolve())), raw)
 
 
 def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
