@@ -104,6 +104,11 @@ def test_missing_file_exit_2(tmp_path: Path) -> None:
         ("sensing.estimator.k_R=20", "sensing.estimator.k_R"),
         ("sensing.encoder.bits=0", "sensing.encoder.bits"),
         ("sensing.controller_input=both", "sensing.controller_input"),
+        ("seed=-1", "seed"),
+        ("duration_s=.inf", "duration_s"),
+        ("initial.yaw=.nan", "initial.yaw"),
+        ("initial.joints=[0, 0]", "initial.joints"),
+        ("controller.joint_limits.margin_rad=3", "controller.joint_limits.margin_rad"),
     ],
 )
 def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:
@@ -203,23 +208,6 @@ def test_robot_with_a_continuous_joint_runs(robot_copy: Path, tmp_path: Path) ->
                      "--json")
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout.strip().splitlines()[-1])["status"] == "ok"
-
-
-@pytest.mark.parametrize(
-    ("override", "field"),
-    [
-        ("seed=-1", "seed"),
-        ("duration_s=.inf", "duration_s"),
-        ("initial.yaw=.nan", "initial.yaw"),
-        ("initial.joints=[0, 0]", "initial.joints"),
-        ("controller.joint_limits.margin_rad=3", "controller.joint_limits.margin_rad"),
-    ],
-)
-def test_non_finite_and_inconsistent_values_exit_2(tmp_path: Path, override: str, field: str) -> None:
-    out = tmp_path / "run"
-    result = run_cli("run", "s1-setpoint", "--set", override, "--out", str(out))
-    assert result.returncode == 2 and field in result.stderr and "Traceback" not in result.stderr
-    assert not out.exists()
 
 
 def test_out_never_replaces_a_foreign_directory(tmp_path: Path) -> None:

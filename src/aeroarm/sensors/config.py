@@ -112,7 +112,8 @@ class JointVelocityFilterConfig(BaseModel):
     time_constant_s: float = Field(default=0.02, ge=0.0)
 
 
-def _is_integer_ratio(numerator: float, denominator: float) -> bool:
+def is_integer_ratio(numerator: float, denominator: float) -> bool:
+    """numerator / denominator is a whole number >= 1 (to 1e-9 relative): one rate nests in another."""
     ratio = numerator / denominator
     return ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio
 
@@ -126,12 +127,12 @@ def check_rates(imu: IMUConfig, gnss: GNSSConfig, control_rate_hz: float) -> Non
     """
     if not control_rate_hz > 0.0:
         raise ValueError(f"control_rate_hz must be > 0, got {control_rate_hz}")
-    if not _is_integer_ratio(imu.rate_hz, gnss.rate_hz):
+    if not is_integer_ratio(imu.rate_hz, gnss.rate_hz):
         raise ValueError(
             f"gnss.rate_hz ({gnss.rate_hz} Hz) must divide imu.rate_hz ({imu.rate_hz} Hz) "
             f"to an integer ratio, got {imu.rate_hz / gnss.rate_hz:.6g}"
         )
-    if not (_is_integer_ratio(imu.rate_hz, control_rate_hz) or _is_integer_ratio(control_rate_hz, imu.rate_hz)):
+    if not (is_integer_ratio(imu.rate_hz, control_rate_hz) or is_integer_ratio(control_rate_hz, imu.rate_hz)):
         raise ValueError(
             f"imu.rate_hz ({imu.rate_hz} Hz) and control_rate_hz ({control_rate_hz} Hz) "
             "must be integer multiples of one another"

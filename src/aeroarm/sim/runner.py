@@ -218,4 +218,5 @@ def record(log: RunLog, t: float, truth: PlantState, ref, command: Command) -> N
         integral_saturated=command.integral_saturated,
         **{f"task_error_{task.name}": task.error for task in command.tasks},
     )
-    log.attrs.setdefault("qp_active_rows", ",".join(command.row_names))
+    if "qp_active_rows" not in log.attrs:  # constant over the run: once
+        log.attrs["qp_active_rows"] = ",".join(command.row_names)

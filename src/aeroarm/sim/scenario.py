@@ -14,7 +14,7 @@ from aeroarm.control.config import ControllerConfig
 from aeroarm.errors import InputError, describe_validation_error
 from aeroarm.tree import deep_merge, set_dotted
 from aeroarm.estimation import check_gain_stability
-from aeroarm.sensors import check_rates
+from aeroarm.sensors.config import check_rates, is_integer_ratio
 from aeroarm.sim.sensing import SensingConfig
 from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
@@ -238,11 +238,6 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     return scenario
 
 
-def _integer_multiple(high: float, low: float) -> bool:
-    ratio = high / low
-    return round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * ratio
-
-
 def _check_schedule(scenario: Scenario, source: str) -> None:
     """Rates must nest: physics on the loop tick, control/IMU/GNSS on integer ratios; estimator gains stable."""
     rates, sensing = scenario.rates, scenario.sensing
@@ -255,7 +250,7 @@ def _check_schedule(scenario: Scenario, source: str) -> None:
             check_gain_stability(sensing.estimator, sensing.gnss.rate_hz)
         except ValueError as exc:
             raise InputError(f"{source}: sensing.estimator.{exc}") from exc
-    if not _integer_multiple(rates.physics_hz, scenario.tick_hz):
+    if not is_integer_ratio(rates.physics_hz, scenario.tick_hz):
         what = "control_hz and sensing.imu.rate_hz" if sensing.enabled else "control_hz"
         raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
 
