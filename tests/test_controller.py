@@ -105,22 +105,23 @@ def test_lowered_thrust_limit_becomes_active(robot, ee_home) -> None:
     assert "thrust" in names[built.problem.active_set(bounded.x)]
 
 
-@pytest.mark.parametrize("thrust_max", [6.0, 5.5])
-def test_stress_lowered_thrust_limit_stays_finite_and_bounded(thrust_max: float) -> None:
-    """F_max = 6 N (the issue's stress) and 5.5 N (below the 5.8 N two rotors need to hover with the arm out:
-    saturated for most of the run). Every command finite and within the limits, never absurd."""
-    scenario = load_scenario("s1-setpoint", [f"actuators.thrust_range=[0, {thrust_max}]", "duration_s=8"])
-    robot = build(scenario)[0]
+def test_stress_lowered_thrust_limit_stays_finite_and_bounded() -> None:
+    """F_max = 6.01 N: just above the 6.004 N a rotor needs to hover at S2's first end-effector waypoint
+    (pre-flight passes only with health.hover_margin = 0), so the moves saturate rotors (about 200 of 2400 steps).
+    Every command finite and within the limits."""
+    thrust_max = 6.01
+    scenario = load_scenario("s2-tracking", [f"actuators.thrust_range=[0, {thrust_max}]", "health.hover_margin=0",
+                                             "duration_s=12"])
+    robot = build(scenario).truth
     log = run(scenario)
     metrics = compute_metrics(scenario, robot, log)
-    assert log.status in ("ok", "diverged")
+    assert log.status in ("ok", "lost"), log.cause
     thrusts, torques = log.arrays["thrusts"], log.arrays["joint_torques"]
     assert np.all(np.isfinite(thrusts)) and np.all(np.isfinite(torques))
     assert thrusts.max() <= thrust_max + 1e-6 and thrusts.min() >= -1e-6
     assert np.all(np.abs(torques) <= robot.torque_max + 1e-6)
     assert metrics["violations"]["thrust"] == 0
-    if thrust_max < 5.8:
-        assert log.arrays["active_thrust"].sum() > 0  # the thrust rows really worked
+    assert log.arrays["active_thrust"].sum() > 0  # the thrust rows really worked
     # The logged active set agrees with the applied commands: rows 0..3 are F_i <= F_max, rows 4..7 F_i >= F_min.
     names = log.attrs["qp_active_rows"].split(",")
     thrust_rows = [i for i, n in enumerate(names) if n == "thrust"]
@@ -145,7 +146,7 @@ def test_paper_uncertainty_integral_removes_the_steady_state_offset() -> None:
     for integral in (True, False):
         scenario = load_scenario("s1-setpoint", [f"controller.integral={str(integral).lower()}"])
         log = run(scenario)
-        results[integral] = compute_metrics(scenario, build(scenario)[0], log)
+        results[integral] = compute_metrics(scenario, build(scenario).truth, log)
         assert results[integral]["status"] == "ok"
         assert results[integral]["violations"] == {"thrust": 0, "joint_torque": 0, "joint_position": 0}
     with_i, without = results[True], results[False]
@@ -200,7 +201,7 @@ def test_rotor_lag_beyond_the_delay_margin_is_flagged() -> None:
     """Paper gains with 0.06 s rotor lag oscillate (the QP bounds nu_dot_r, not the real qddot): the run still
     finishes, but the joint-limit overruns are counted on the measured angles and reported as a warning."""
     scenario = load_scenario("s2-tracking", ["actuators.motor_time_constant=0.06", "duration_s=12"])
-    truth, _, _, _ = build(scenario)
+    truth = build(scenario).truth
     metrics = compute_metrics(scenario, truth, run(scenario))
     assert metrics["violations"]["joint_position"] > 0
     assert any(w.startswith("joint_position limit exceeded") for w in metrics["warnings"])

@@ -13,7 +13,7 @@ from aeroarm.sim.scenario import load_scenario
 
 def simulate(name: str, overrides: list[str]) -> dict:
     scenario = load_scenario(name, overrides)
-    truth, _, _, _ = build(scenario)
+    truth = build(scenario).truth
     return compute_metrics(scenario, truth, run(scenario))
 
 

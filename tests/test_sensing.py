@@ -22,7 +22,7 @@ DOUBLE_NOISE = [
 
 def simulate(overrides: list[str]) -> tuple[dict, dict]:
     scenario = load_scenario("s3-sensing", overrides)
-    truth, _, _, _ = build(scenario)
+    truth = build(scenario).truth
     log = run(scenario)
     return compute_metrics(scenario, truth, log), log.arrays
 

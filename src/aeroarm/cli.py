@@ -1,15 +1,17 @@
-"""The `aeroarm` command. Exit codes: 0 success, 1 simulation failed (reported), 2 bad input."""
+"""The `aeroarm` command. Exit codes: 0 ok, 1 a run lost tracking, diverged or failed (reported with time and
+cause), 2 bad input (one line naming the file or field; nothing written), 130 interrupted (Ctrl-C)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 
 from aeroarm.errors import InputError, SimulationError
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def _model_check(args: argparse.Namespace) -> int:
@@ -35,9 +37,8 @@ def _model_check(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from aeroarm.io.run_dir import check_output_directory, staged_directory, write_run_files
-    from aeroarm.sim.metrics import compute_metrics
-    from aeroarm.sim.runner import build, run
+    from aeroarm.io.run_dir import check_output_directory, simulate_into, staged_directory
+    from aeroarm.sim.runner import build
     from aeroarm.sim.scenario import load_scenario
 
     overrides = list(args.set or [])
@@ -45,11 +46,9 @@ def _run(args: argparse.Namespace) -> int:
         overrides.append(f"seed={args.seed}")
     scenario = load_scenario(args.scenario, overrides)
     out = check_output_directory(Path(args.out) if args.out else Path("runs") / scenario.name)
-    truth, _, _, _ = build(scenario)  # validates the robot and the waypoints before anything is written
-    log = run(scenario, progress=_progress(scenario.duration_s, quiet=args.quiet))
-    metrics = compute_metrics(scenario, truth, log)
-    with staged_directory(out) as staging:
-        write_run_files(staging, scenario, truth, log, metrics)
+    setup = build(scenario)  # pre-flight: the robot, the reference and hover feasibility, before anything is written
+    with staged_directory(out) as staging, _progress(scenario.duration_s, quiet=args.quiet) as progress:
+        metrics = simulate_into(staging, scenario, setup, progress)
     if args.json:
         print(json.dumps(metrics))
     else:
@@ -99,33 +98,32 @@ def _export(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from aeroarm.io.log import export_csv
+    from aeroarm.io.run_dir import check_output_directory, staged_directory
 
     run_dir = Path(args.run)
     log_path = run_dir / "log.h5" if run_dir.is_dir() else run_dir
     if not log_path.is_file():
         raise InputError(f"{args.run}: no log.h5 here (expected a run directory or a log file)")
-    out = Path(args.out) if args.out else log_path.parent / "csv"
-    written = export_csv(log_path, out)
+    out = check_output_directory(Path(args.out) if args.out else log_path.parent / "csv")
+    with staged_directory(out) as staging:
+        written = export_csv(log_path, staging)
+        (staging / "export.json").write_text(json.dumps({"log": str(log_path.resolve()),
+                                                         "files": [p.name for p in written]}, indent=2))
     print(f"wrote {len(written)} CSV files to {out}")
     return EXIT_OK
 
 
-def _progress(duration: float, quiet: bool) -> Callable[[float], None] | None:
-    """A rich progress bar on a terminal (None when quiet or not a terminal)."""
+@contextmanager
+def _progress(duration: float, quiet: bool) -> Iterator[Callable[[float], None] | None]:
+    """A rich progress bar on a terminal (None when quiet or not a terminal), stopped however the run ends."""
     if quiet or not sys.stderr.isatty():
-        return None
+        yield None
+        return
     from rich.progress import Progress
 
-    bar = Progress(transient=True)
-    task = bar.add_task("simulating", total=duration)
-    bar.start()
-
-    def update(t: float) -> None:
-        bar.update(task, completed=t)
-        if t >= duration - 1e-9:
-            bar.stop()
-
-    return update
+    with Progress(transient=True) as bar:
+        task = bar.add_task("simulating", total=duration)
+        yield lambda t: bar.update(task, completed=t)
 
 
 def _positive_int(text: str) -> int:
@@ -134,8 +132,15 @@ def _positive_int(text: str) -> int:
     return int(text)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its usage errors on one line (exit 2), like every other bad input."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_BAD_INPUT, f"aeroarm: error: {self.prog}: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="aeroarm", description=__doc__)
+    parser = _Parser(prog="aeroarm", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True)
 
     model = commands.add_parser("model", help="robot description tools")
@@ -143,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
     check = model_commands.add_parser("check", help="sanity and plant-vs-model agreement of a robot description")
     check.add_argument("robot", nargs="?", default=None, help="airframe YAML or its directory (default: bundled robot)")
     check.add_argument("--json", action="store_true", help="print the report as JSON")
-    check.add_argument("--states", type=int, default=100, help="number of random states (default 100)")
+    check.add_argument("--states", type=_positive_int, default=100, help="number of random states (default 100)")
     check.add_argument("--seed", type=int, default=0, help="seed of the random states")
     check.set_defaults(handler=_model_check)
 
@@ -184,6 +189,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SimulationError as exc:
         print(f"aeroarm: simulation failed: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("aeroarm: interrupted; nothing was written and earlier outputs are intact", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -16,6 +16,9 @@ from aeroarm.robot.description import RobotDescription  # noqa: E402
 
 POSITION_LABELS = ["x [m]", "y [m]", "z [m]"]
 MM_LABELS = ["x [mm]", "y [mm]", "z [mm]"]
+FIGURE_COLUMNS = ("time", "base_position", "rotation", "nu", "q", "ee_position_base", "ref_base_position", "ref_yaw",
+                  "ref_ee_position_base", "thrusts", "joint_torques", "est_position", "est_rotation", "est_nu", "est_q")
+"""The logged columns :func:`write_figures` reads."""
 STYLE = {"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "lines.linewidth": 1.2, "savefig.dpi": 150}
 
 

@@ -1,51 +1,143 @@
-"""One HDF5 file per run: the per-control-step arrays of :class:`RunLog` plus the resolved configuration,
-package versions, seed and status as attributes."""
+"""The run log: per-control-step columns, streamed to one HDF5 file in chunks while the run goes (bounded
+memory), with the resolved configuration, seed, status, package versions and column descriptions as file
+attributes. Frames and units of every column are those of :mod:`aeroarm.conventions`."""
 
 from __future__ import annotations
 
 import csv
+from collections.abc import Iterable
 from importlib.metadata import version
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
 
-from aeroarm.sim.runner import RunLog
+from aeroarm.errors import InputError
 
 PACKAGES = ("aeroarm", "mujoco", "pin", "numpy", "daqp", "quadprog")
+CHUNK_STEPS = 1024
+"""Control steps buffered in memory before they are appended to the file (one HDF5 chunk per column)."""
+_TEXT = h5py.string_dtype("utf-8")
 
 
-def write_log(path: Path, log: RunLog, config_yaml: str, seed: int) -> None:
-    with h5py.File(path, "w") as f:
-        for name, values in log.arrays.items():
-            # Text columns (e.g. qp_status) are stored as UTF-8 byte strings, which HDF5 supports natively.
-            f.create_dataset(name, data=np.char.encode(values, "utf-8") if values.dtype.kind == "U" else values)
-        f.attrs["config_yaml"] = config_yaml
-        f.attrs["seed"] = seed
-        f.attrs["status"] = log.status
-        f.attrs["cause"] = log.cause
-        for key, value in log.attrs.items():
-            f.attrs[key] = value
-        for package in PACKAGES:
-            f.attrs[f"version_{package}"] = version(package)
+def _column_dtype(value: Any) -> np.dtype:
+    """float64, int64, bool or UTF-8 text, from a column's first value."""
+    if isinstance(value, str):
+        return np.dtype(object)
+    if isinstance(value, bool | np.bool_):
+        return np.dtype(bool)
+    if isinstance(value, int | np.integer):
+        return np.dtype(np.int64)
+    return np.asarray(value).dtype
+
+
+class StepLog:
+    """Columns of one row per control step, appended with :meth:`add` (every call the same columns).
+
+    With a ``path`` the rows go to an HDF5 file, ``chunk_steps`` at a time (resizable chunked datasets,
+    text as variable-length UTF-8); without one they stay in memory. :meth:`close` writes the last rows and
+    the attributes; :meth:`read` then returns the columns as arrays either way.
+    """
+
+    def __init__(self, path: Path | None = None, chunk_steps: int = CHUNK_STEPS) -> None:
+        self.path = path
+        self.chunk_steps = chunk_steps
+        self.attrs: dict[str, Any] = {f"version_{p}": version(p) for p in PACKAGES}
+        self.n_steps = 0
+        self._file = h5py.File(path, "w") if path is not None else None
+        self._buffers: dict[str, np.ndarray] = {}
+        self._rows = 0
+        self._memory: dict[str, list[np.ndarray]] = {}
+        self._closed = False
+
+    def add(self, **values: Any) -> None:
+        """Append one control step's values (scalars, arrays of a fixed shape, or text)."""
+        if not self._buffers:
+            self._buffers = {name: np.empty((self.chunk_steps, *np.shape(v)), dtype=_column_dtype(v))
+                             for name, v in values.items()}
+        elif values.keys() != self._buffers.keys():
+            raise ValueError(f"StepLog.add: columns {sorted(values)} differ from {sorted(self._buffers)}")
+        for name, value in values.items():
+            self._buffers[name][self._rows] = value
+        self._rows += 1
+        self.n_steps += 1
+        if self._rows == self.chunk_steps:
+            self._flush()
+
+    def _flush(self) -> None:
+        rows = self._rows
+        if rows == 0:
+            return
+        for name, buffer in self._buffers.items():
+            block = buffer[:rows]
+            if self._file is None:
+                self._memory.setdefault(name, []).append(block.copy())
+                continue
+            if name not in self._file:
+                self._file.create_dataset(name, shape=(0, *block.shape[1:]), maxshape=(None, *block.shape[1:]),
+                                          chunks=(self.chunk_steps, *block.shape[1:]),
+                                          dtype=_TEXT if block.dtype == object else block.dtype)
+            dataset = self._file[name]
+            dataset.resize(dataset.shape[0] + rows, axis=0)
+            dataset[-rows:] = block
+        self._rows = 0
+
+    def close(self) -> None:
+        """Write the buffered rows and the attributes (idempotent)."""
+        if self._closed:
+            return
+        self._flush()
+        if self._file is not None:
+            for key, value in self.attrs.items():
+                self._file.attrs[key] = value
+            self._file.close()
+        self._closed = True
+
+    def read(self, names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
+        """Columns by name (all when ``names`` is None; a name that was never logged is left out)."""
+        self.close()
+        if self.path is not None:
+            return read_log(self.path, names)
+        wanted = self._memory if names is None else [n for n in names if n in self._memory]
+        return {name: np.concatenate(self._memory[name]) for name in wanted}
+
+
+def read_log(path: Path, names: Iterable[str] | None = None, attrs: bool = False) -> dict[str, Any]:
+    """Columns of a log file (text as ``str`` objects), and its attributes under ``"attrs"`` if asked;
+    an :class:`InputError` when ``path`` is not a readable aeroarm log."""
+    try:
+        with h5py.File(path, "r") as f:
+            if "config_yaml" not in f.attrs:
+                raise InputError(f"{path}: not an aeroarm log (no config_yaml attribute)")
+            wanted = list(f) if names is None else [n for n in names if n in f]
+            data = {n: f[n].asstr()[()] if h5py.check_string_dtype(f[n].dtype) else f[n][()] for n in wanted}
+            if attrs:
+                data["attrs"] = dict(f.attrs)
+            return data
+    except (OSError, KeyError, ValueError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"{path}: not a readable aeroarm log (HDF5: {str(exc).splitlines()[0]})") from exc
 
 
 def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
-    """One CSV per logged quantity (time in the first column; vectors and matrices flattened per step; text
-    columns quoted)."""
+    """One CSV per logged quantity into the existing folder ``out_dir`` (time in the first column; vectors and
+    matrices flattened per step; text columns quoted)."""
     data = read_log(log_path)
+    if "time" not in data:
+        raise InputError(f"{log_path}: the log holds no control step (the run stopped before its first one)")
     time = data["time"]
-    out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, values in data.items():
-        if name in ("attrs", "time"):
+        if name == "time":
             continue
         path = out_dir / f"{name}.csv"
-        if values.dtype.kind == "S":
+        if values.dtype == object:
             with path.open("w", newline="") as f:
                 writer = csv.writer(f)
                 writer.writerow(["time", name])
-                writer.writerows((repr(float(t)), v.decode()) for t, v in zip(time, values))
+                writer.writerows((repr(float(t)), v) for t, v in zip(time, values))
         else:
             flat = np.asarray(values, dtype=float).reshape(len(time), -1)
             columns = [name] if flat.shape[1] == 1 else [f"{name}_{i}" for i in range(flat.shape[1])]
@@ -53,8 +145,3 @@ def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
                        comments="")
         written.append(path)
     return written
-
-
-def read_log(path: Path) -> dict:
-    with h5py.File(path, "r") as f:
-        return {name: f[name][()] for name in f} | {"attrs": dict(f.attrs)}

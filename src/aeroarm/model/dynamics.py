@@ -95,7 +95,7 @@ class ControllerModel:
         position = self.arm_data.oMf[self.arm_ee_frame].translation.copy()
         drift = pin.getFrameClassicalAcceleration(self.arm, self.arm_data, self.arm_ee_frame, _LWA).linear.copy()
         pin.computeJointJacobians(self.arm, self.arm_data, q)
-        jacobian = pin.getFrameJacobian(self.arm, self.arm_data, self.arm_ee_frame, _LWA)[0:3].copy()
+        jacobian = pin.getFrameJacobian(self.arm, self.arm_data, self.arm_ee_frame, _LWA)[0:3].reshape(3, self.n_joints)
         return position, jacobian, drift
 
     def ee_world(self, state: RobotState) -> tuple[Vector, Matrix]:

@@ -26,8 +26,8 @@ def closest_configuration(model: ControllerModel, target: Vector, q_min: Vector,
     """The joint angles in [q_min, q_max] (inf for continuous joints) that bring the end effector closest to
     ``target`` (base frame, m).
 
-    Bounded least squares (trust-region reflective) from each of ``starts`` and from a few deterministic
-    random starts; the best local solution is returned, so a large distance means "not reachable" with
+    Bounded least squares (trust-region reflective) from each of ``starts`` and from
+    ``N_RANDOM_STARTS`` deterministic random starts, stopping at the first exact one; the best local solution is returned, so a large distance means "not reachable" with
     high confidence, never the converse.
     """
     zero = np.zeros(model.n_joints)
@@ -51,3 +51,27 @@ def closest_configuration(model: ControllerModel, target: Vector, q_min: Vector,
             break
     assert best is not None
     return best
+
+
+def continue_configuration(model: ControllerModel, target: Vector, q_start: Vector, q_min: Vector, q_max: Vector,
+                           tolerance_m: float = 1e-7, max_iterations: int = 30) -> IKSolution:
+    """Local IK from ``q_start`` (a solution for a nearby target): damped least-squares Newton steps
+    dq = J^T (J J^T + mu^2 I)^-1 (target - p) on the joints not pushed against a bound, clipped to
+    [q_min, q_max]; stops once |p - target| <= tolerance_m. For following a path in small steps; it can stall
+    where the joints that are free cannot reach, so check ``distance_m``."""
+    zero = np.zeros(model.n_joints)
+    q = np.clip(q_start, q_min, q_max)
+    damping = 1e-6 * np.eye(3)
+    for _ in range(max_iterations):
+        position, jacobian, _ = model.arm_kinematics(q, zero)
+        error = target - position
+        if np.linalg.norm(error) <= tolerance_m:
+            break
+        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping, error)
+        blocked = ((q <= q_min) & (step < 0.0)) | ((q >= q_max) & (step > 0.0))
+        if blocked.any():  # re-solve with the blocked joints held at their bounds
+            free = jacobian * ~blocked
+            step = free.T @ np.linalg.solve(free @ free.T + damping, error)
+        q = np.clip(q + step, q_min, q_max)
+    return IKSolution(q, float(np.linalg.norm(model.arm_kinematics(q, zero)[0] - target)))
+

@@ -5,6 +5,10 @@ Free joint at the base link frame (the quadrotor CoM). MuJoCo's free-joint veloc
 (force along the rotor's z axis plus its reaction torque -s_i c F_i about z, optional first-order lag), one
 torque motor per joint limited to the URDF effort, joint range stops and plant-only viscous damping. Contacts
 are disabled (free flight). Step 1 ms with RK4 (justified by tests/test_plant.py).
+
+MuJoCo's own handling of an unstable state (print a warning, append it to ``MUJOCO_LOG.TXT`` in the current
+folder, reset the state and go on) is switched off: its auto-reset is disabled, its warning printer silenced,
+and :meth:`MujocoPlant.instability` reports the warning counters instead, so the runner can stop the run.
 """
 
 from __future__ import annotations
@@ -54,7 +58,7 @@ def build_spec(description: RobotDescription, timestep: float, integrator: str) 
     spec.option.timestep = timestep
     spec.option.integrator = INTEGRATORS[integrator]
     spec.option.gravity = [0.0, 0.0, -GRAVITY]
-    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_AUTORESET
 
     bodies: dict[str, mujoco.MjsBody] = {}
 
@@ -120,10 +124,15 @@ def build_spec(description: RobotDescription, timestep: float, integrator: str) 
     return spec
 
 
+def _ignore_warning(message: str) -> None:
+    """MuJoCo's warning printer, replaced: the warning counters in MjData say the same (see the module doc)."""
+
+
 class MujocoPlant:
     """Steps the true robot: rotor thrusts [N] + joint torques [N m] in, :class:`PlantState` out."""
 
     def __init__(self, description: RobotDescription, timestep: float = 1e-3, integrator: str = "rk4") -> None:
+        mujoco.set_mju_user_warning(_ignore_warning)  # reported through instability(), never a log file
         self.description = description
         self.spec = build_spec(description, timestep, integrator)
         self.model = self.spec.compile()
@@ -160,6 +169,14 @@ class MujocoPlant:
         for _ in range(n_steps):
             mujoco.mj_step(self.model, self.data)
         return self.observe()
+
+    def instability(self) -> str | None:
+        """MuJoCo's first warning since the last reset (e.g. "Nan, Inf or huge value in QACC at DOF 3"), or None."""
+        counts = self.data.warning.number
+        if not counts.any():
+            return None
+        warning = int(np.flatnonzero(counts)[0])
+        return mujoco.mju_warningText(warning, int(self.data.warning.lastinfo[warning]))
 
     def observe(self) -> PlantState:
         d = self.data

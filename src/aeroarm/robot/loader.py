@@ -23,7 +23,7 @@ DEFAULT_ROBOT = "default"
 
 
 class RotorSpec(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     position: tuple[float, float, float] = Field(description="rotor centre in the base frame (FLU) [m]")
     spin: Literal["ccw", "cw"] = Field(description="propeller spin seen from above")
 
@@ -31,7 +31,7 @@ class RotorSpec(BaseModel):
 class AirframeSpec(BaseModel):
     """Schema of the airframe YAML (unknown keys are rejected)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     urdf: str
     base_link: str
     end_effector: str
@@ -87,6 +87,9 @@ def load_robot(robot: str | Path | None = None) -> RobotDescription:
     if spec.end_effector not in {link.name for link in links}:
         raise InputError(f"{path}: end_effector: frame '{spec.end_effector}' is not a link of {spec.urdf}")
     actuated = [j.name for j in joints if j.kind != "fixed"]
+    if not actuated:
+        raise InputError(f"{path}: urdf: {spec.urdf} has no revolute or continuous joint; the end-effector task "
+                         "needs at least one actuated arm joint")
     damping = _per_joint(path, "joint_damping", spec.joint_damping, actuated)
     home = np.zeros(len(actuated)) if spec.home_posture is None else np.asarray(spec.home_posture, dtype=float)
     if home.shape != (len(actuated),):

@@ -16,7 +16,10 @@ from aeroarm.robot.description import Inertial, Joint, Link
 
 
 def _floats(text: str | None, count: int, where: str) -> np.ndarray:
-    values = np.array((text or "").split(), dtype=float) if text else np.zeros(count)
+    try:
+        values = np.array((text or "").split(), dtype=float) if text else np.zeros(count)
+    except ValueError:
+        values = np.zeros(0)
     if values.shape != (count,) or not np.all(np.isfinite(values)):
         raise InputError(f"{where}: expected {count} finite numbers, got {text!r}")
     return values
@@ -37,9 +40,12 @@ def _attribute(element: ET.Element, name: str, where: str, default: float | None
             raise InputError(f"{where}: missing attribute '{name}'")
         return default
     try:
-        return float(text)
+        value = float(text)
     except ValueError as exc:
         raise InputError(f"{where}: attribute '{name}' must be a number, got {text!r}") from exc
+    if not np.isfinite(value):
+        raise InputError(f"{where}: attribute '{name}' must be a finite number, got {text!r}")
+    return value
 
 
 def _inertial(element: ET.Element | None, where: str) -> Inertial | None:
@@ -125,16 +131,29 @@ def read_urdf(path: Path, base_link: str) -> tuple[str, tuple[Link, ...], tuple[
     if root.tag != "robot":
         raise InputError(f"{path}: root element must be <robot>, got <{root.tag}>")
     where = str(path)
-    links = {el.get("name", ""): Link(el.get("name", ""), _inertial(el.find("inertial"), f"{where}: link '{el.get('name')}'"))
-             for el in root.findall("link")}
+    links: dict[str, Link] = {}
+    for el in root.findall("link"):
+        name = el.get("name", "")
+        if not name or name in links:
+            raise InputError(f"{where}: link name {name!r} is empty or used twice")
+        links[name] = Link(name, _inertial(el.find("inertial"), f"{where}: link '{name}'"))
     joints = [_joint(el, where) for el in root.findall("joint")]
     if base_link not in links:
         raise InputError(f"{where}: base_link '{base_link}' is not a link of this URDF")
     children: dict[str, list[Joint]] = {}
+    parent_joint: dict[str, str] = {}
+    joint_names: set[str] = set()
     for joint in joints:
+        if not joint.name or joint.name in joint_names:
+            raise InputError(f"{where}: joint name {joint.name!r} is empty or used twice")
+        joint_names.add(joint.name)
         for end in (joint.parent, joint.child):
             if end not in links:
                 raise InputError(f"{where}: joint '{joint.name}' refers to unknown link '{end}'")
+        if joint.child in parent_joint:  # a second parent: not a tree (a kinematic loop or a duplicate)
+            raise InputError(f"{where}: link '{joint.child}' is the child of two joints ('{parent_joint[joint.child]}' "
+                             f"and '{joint.name}'); the URDF must be a tree (no kinematic loops)")
+        parent_joint[joint.child] = joint.name
         children.setdefault(joint.parent, []).append(joint)
     if any(j.child == base_link for j in joints):
         raise InputError(f"{where}: base_link '{base_link}' must be the root of the kinematic tree")

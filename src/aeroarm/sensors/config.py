@@ -24,9 +24,10 @@ class TriadParams(BaseModel):
     Units are those of the measured quantity ``u`` (m/s^2 for the accelerometer, rad/s for the gyroscope).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    measurement_range: float = Field(default=math.inf, gt=0.0, description="saturation |y| <= range [u]")
+    measurement_range: float = Field(default=math.inf, gt=0.0, allow_inf_nan=True,
+                                     description="saturation |y| <= range [u]; inf: none")
     resolution: float = Field(default=0.0, ge=0.0, description="quantisation step [u/LSB]; 0 disables it")
     constant_bias: Vec3 = (0.0, 0.0, 0.0)
     axes_misalignment: Mat3 = Field(
@@ -50,7 +51,7 @@ class TriadParams(BaseModel):
 class AccelerometerParams(TriadParams):
     """Accelerometer triad [m/s^2]; defaults: paper table (ICM-42688-P, METHODS.md §2.2)."""
 
-    measurement_range: float = Field(default=156.9064, gt=0.0)
+    measurement_range: float = Field(default=156.9064, gt=0.0, allow_inf_nan=True)
     resolution: float = Field(default=0.004787, ge=0.0)
     noise_density: float = Field(default=6.86e-4, ge=0.0)
     bias_instability: float = Field(default=1.0e-3, ge=0.0)
@@ -59,7 +60,7 @@ class AccelerometerParams(TriadParams):
 class GyroscopeParams(TriadParams):
     """Gyroscope triad [rad/s]; defaults: paper table (ICM-42688-P, METHODS.md §2.2)."""
 
-    measurement_range: float = Field(default=34.9066, gt=0.0)
+    measurement_range: float = Field(default=34.9066, gt=0.0, allow_inf_nan=True)
     resolution: float = Field(default=0.001065, ge=0.0)
     noise_density: float = Field(default=4.89e-5, ge=0.0)
     bias_instability: float = Field(default=2.0e-4, ge=0.0)
@@ -71,9 +72,9 @@ class IMUConfig(BaseModel):
     The sensor axes are aligned with the base axes.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    rate_hz: float = Field(default=200.0, gt=0.0)
+    rate_hz: float = Field(default=200.0, gt=0.0, le=1e5)
     accelerometer: AccelerometerParams = AccelerometerParams()
     gyroscope: GyroscopeParams = GyroscopeParams()
     mount_position: Vec3 = (0.0, 0.0, 0.0)
@@ -86,7 +87,7 @@ class GNSSConfig(BaseModel):
     ``model="gaussian"``: white position and velocity noise with the same standard deviations.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     rate_hz: float = Field(default=10.0, gt=0.0)
     horizontal_position_accuracy: float = Field(default=0.02, ge=0.0, description="1-sigma [m]")
@@ -99,7 +100,7 @@ class GNSSConfig(BaseModel):
 class EncoderConfig(BaseModel):
     """Absolute joint encoder: quantisation step 2*pi / 2**bits [rad]."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     bits: int = Field(default=12, ge=1)
 
@@ -107,7 +108,7 @@ class EncoderConfig(BaseModel):
 class JointVelocityFilterConfig(BaseModel):
     """First-order low-pass after the finite difference (METHODS.md §2.5); 0 means no filtering."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     time_constant_s: float = Field(default=0.02, ge=0.0)
 

@@ -1,8 +1,9 @@
-"""Metrics of a run (DESIGN.md §6), from the log, on the true state at the control rate.
+"""Metrics of a run, from its log, on the true state at the control rate (the keys are in the README).
 
 error = reference - actual; RMSE per axis; yaw error wrapped to (-pi, pi]; violations count control steps
 whose commanded value exceeds its limit by more than 1e-6 (joint position: the measured plant angle).
-With sensing, ``estimation`` holds the estimate-vs-truth errors.
+With sensing, ``estimation`` holds the estimate-vs-truth errors. ``warnings`` flag a run that should not be
+trusted blindly (:func:`run_warnings`).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import numpy as np
 
 from aeroarm.conventions import wrap_angle
 from aeroarm.robot.description import RobotDescription
+from aeroarm.sim.health import error_warning, saturation_warning
 from aeroarm.sim.runner import RunLog
 from aeroarm.sim.scenario import Scenario
 
@@ -19,6 +21,10 @@ MEASURED_KEYS = ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "fin
                  "final_yaw_error_rad", "qp", "violations", "extremes", "wall_time_s", "real_time_factor",
                  "control_step_us")
 """Keys that are null in the metrics of a run that stopped before its first logged control step."""
+COLUMNS = ("time", "base_position", "rotation", "nu", "q", "ee_position_base", "ref_base_position", "ref_yaw",
+           "ref_ee_position_base", "thrusts", "joint_torques", "qp_iterations", "qp_solve_time_us", "qp_ok",
+           "qp_fallback", "est_position", "est_rotation", "est_nu", "est_q")
+"""The logged columns the metrics read."""
 
 
 def _rmse(error: np.ndarray) -> list[float]:
@@ -50,7 +56,8 @@ def estimation_metrics(a: dict[str, np.ndarray]) -> dict:
 
 
 def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
-    a = log.arrays
+    """The metrics of a run; ``robot`` is the true (plant) description."""
+    a = log.read(COLUMNS)
     header = {
         "scenario": scenario.name,
         "seed": scenario.seed,
@@ -108,15 +115,32 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     }
     if "est_position" in a:
         metrics["estimation"] = estimation_metrics(a)
-    metrics["warnings"] = run_warnings(metrics)
+    metrics["warnings"] = run_warnings(scenario, robot, metrics, a, base_error, ee_error)
     return metrics
 
 
-def run_warnings(metrics: dict) -> list[str]:
-    """Plain-language flags of a run that finished but should not be trusted blindly (status stays "ok")."""
-    warnings = [f"{limit} limit exceeded on {count} control steps" for limit, count in metrics["violations"].items()
-                if count]
-    qp = metrics["qp"]
-    if qp["fallbacks"]:
-        warnings.append(f"QP fallback on {qp['fallbacks']} control steps (see qp_fallback in the log)")
+def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: dict[str, np.ndarray],
+                 base_error: np.ndarray, ee_error: np.ndarray) -> list[str]:
+    """Plain-language flags of a run that should not be trusted blindly (the status is unchanged): limit
+    overruns, QP fallbacks, large but bounded tracking errors and sustained rotor saturation, each with when."""
+    time = a["time"]
+    warnings = []
+    for limit, count in metrics["violations"].items():
+        if count:
+            warnings.append(f"{limit} limit exceeded on {count} control steps")
+    fallback = a["qp_fallback"] > 0
+    if fallback.any():
+        warnings.append(f"QP fallback on {int(fallback.sum())} control steps, first at "
+                        f"t = {time[np.argmax(fallback)]:.2f} s (see qp_fallback in the log)")
+    health = scenario.health
+    for name, error, threshold in (("base", base_error, health.warn_base_error_m),
+                                   ("end-effector", ee_error, health.warn_ee_error_m)):
+        warning = error_warning(name, time, np.linalg.norm(error, axis=1), threshold)
+        if warning is not None:
+            warnings.append(warning)
+    airframe = robot.airframe
+    warning = saturation_warning(time, a["thrusts"], airframe.thrust_min, airframe.thrust_max,
+                                 health.warn_saturation_fraction)
+    if warning is not None:
+        warnings.append(warning)
     return warnings

@@ -6,16 +6,15 @@ processes; every run keeps its own run directory."""
 from __future__ import annotations
 
 import multiprocessing
+import signal
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
 from aeroarm.errors import InputError
-from aeroarm.io.run_dir import write_run_files
-from aeroarm.sim.metrics import compute_metrics
-from aeroarm.sim.runner import build, run
-from aeroarm.sim.scenario import load_scenario
+from aeroarm.io.run_dir import simulate_into
+from aeroarm.sim.runner import build
+from aeroarm.sim.scenario import Scenario, load_scenario
 
 
 @dataclass(frozen=True)
@@ -49,15 +48,20 @@ PAPER_REPORTED = {
 }
 
 
-def run_experiment(experiment: Experiment, directory: Path, overrides: list[str]) -> dict:
-    """Run one experiment (with extra ``overrides``) into ``directory`` (created) and return its metrics."""
-    scenario = load_scenario(experiment.scenario, [*experiment.overrides, *overrides])
-    truth, _, _, _ = build(scenario)
-    log = run(scenario)
-    metrics = compute_metrics(scenario, truth, log)
+def _scenario(experiment: Experiment, overrides: list[str]) -> Scenario:
+    return load_scenario(experiment.scenario, [*experiment.overrides, *overrides])
+
+
+def run_experiment(experiment: Experiment, directory: Path, overrides: list[str]) -> tuple[str, dict]:
+    """Run one experiment (with extra ``overrides``) into ``directory`` (created); its key and metrics."""
+    scenario = _scenario(experiment, overrides)
     directory.mkdir(parents=True)
-    write_run_files(directory, scenario, truth, log, metrics)
-    return metrics
+    return experiment.key, simulate_into(directory, scenario, build(scenario))
+
+
+def _ignore_interrupt() -> None:
+    """Workers leave Ctrl-C to the parent, which terminates them (no traceback from every worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overrides: list[str] = (),
@@ -69,16 +73,19 @@ def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overri
         if item.split("=", 1)[0].strip() in ("controller.profile", "controller.integral", "controller"):
             raise InputError(f"--set {item}: reproduce sets controller.profile and controller.integral itself")
     for experiment in experiments:  # bad input fails here, before any simulation starts
-        build(load_scenario(experiment.scenario, [*experiment.overrides, *overrides]))
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures = {pool.submit(run_experiment, e, out / "runs" / e.key, overrides): e.key for e in experiments}
-        results = {}
-        for future in as_completed(futures):
-            results[futures[future]] = future.result()
+        build(_scenario(experiment, overrides))
+    jobs = [(e, out / "runs" / e.key, overrides) for e in experiments]
+    results = {}
+    with multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupt) as pool:
+        for key, metrics in pool.imap_unordered(_run_job, jobs):  # leaving the block terminates the workers
+            results[key] = metrics
             if done is not None:
-                done(futures[future], results[futures[future]])
+                done(key, metrics)
     return {e.key: results[e.key] for e in experiments}
+
+
+def _run_job(job: tuple[Experiment, Path, list[str]]) -> tuple[str, dict]:
+    return run_experiment(*job)
 
 
 def _mm(values: list[float]) -> str:
@@ -131,7 +138,7 @@ def estimation_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, 
 
 def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
     """``out/table.md`` and the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png``."""
-    from aeroarm.io.figures import write_comparison
+    from aeroarm.io.figures import FIGURE_COLUMNS, write_comparison
     from aeroarm.io.log import read_log
 
     figures = []
@@ -139,21 +146,21 @@ def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[s
         group = [e for e in experiments if e.scenario == scenario]
         if len({e.integral for e in group}) > 1:  # with vs without the integral, per profile
             for profile in dict.fromkeys(e.profile for e in group):
-                runs = {f"integral {'on' if e.integral else 'off'}": read_log(out / "runs" / e.key / "log.h5")
+                runs = {f"integral {'on' if e.integral else 'off'}": read_log(out / "runs" / e.key / "log.h5", FIGURE_COLUMNS)
                         for e in group if e.profile == profile}
                 figures += write_comparison(out / "figures", f"{scenario}-{profile}", f"{scenario}, {profile} gains",
                                             runs)
         else:  # one integral setting: the profiles side by side
-            runs = {f"{e.profile} gains": read_log(out / "runs" / e.key / "log.h5") for e in group}
+            runs = {f"{e.profile} gains": read_log(out / "runs" / e.key / "log.h5", FIGURE_COLUMNS) for e in group}
             figures += write_comparison(out / "figures", scenario, scenario, runs)
     seeds = sorted({m["seed"] for m in metrics.values()})
     text = [
         "# aeroarm reproduce: the paper's Section 4 experiments",
         "",
         "Paper uncertainty (link masses and inertias -10 % in the controller model, products of inertia dropped,",
-        "plant joint damping 5e-4 N m s/rad); metrics on the true state at the control rate (DESIGN.md §6).",
+        "plant joint damping 5e-4 N m s/rad); metrics on the true state at the control rate.",
         "The paper's rows are its reported numbers (MATLAB/Simscape, its own arm and waypoints); our arm and",
-        "waypoints are representative (DESIGN.md §4-§5), so compare trends, not digits.",
+        "waypoints are representative (the paper's CAD is not public), so compare trends, not digits.",
         "QP iterations are the solver's own count: quadprog counts the 2 underactuation equalities, DAQP does not.",
         "",
         table_markdown(experiments, metrics),

@@ -1,9 +1,13 @@
 """The closed-loop runner: physics at physics_hz, control at control_hz with zero-order hold.
 
-The plant and the controller meet only here, through plain arrays. Each control step records the true
-state, the reference, task errors, commands and QP diagnostics. Divergence (non-finite state or command,
-tilt beyond 80 deg, |p_B| > 100 m, joint rate beyond 1e3 rad/s) or a controller error stops the run with
-its time and cause.
+The plant and the controller meet only here, through plain arrays. Each control step appends the true state,
+the reference, task errors, commands and QP diagnostics to the run's :class:`~aeroarm.io.log.StepLog` (streamed
+to ``log.h5`` when a path is given). The run stops with its time and cause when it
+
+- diverges: MuJoCo reports an unstable state, the state or a command is not finite, the base tilts beyond
+  80 deg, |p_B| exceeds 100 m, a rate exceeds 1e3, or the base moves in a way its velocity cannot explain;
+- fails: the controller or the estimator cannot produce a command;
+- loses tracking (``lost``): the base or end-effector error stays above the ``health`` thresholds.
 """
 
 from __future__ import annotations
@@ -12,53 +16,76 @@ import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
 from aeroarm.control.wbc import Command, WholeBodyController
 from aeroarm.conventions import E3, rot_z
 from aeroarm.errors import InputError, SimulationError
-from aeroarm.model.dynamics import ControllerModel
+from aeroarm.io.log import StepLog
 from aeroarm.model.check import static_hover_command
-from aeroarm.model.inverse_kinematics import closest_configuration
+from aeroarm.model.dynamics import ControllerModel
 from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState
-from aeroarm.reference.tasks import TaskReference
+from aeroarm.reference.tasks import TaskReference, TaskSample
 from aeroarm.robot.description import RobotDescription
 from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
-from aeroarm.sim.scenario import Scenario, initial_joints
+from aeroarm.sim.health import TrackingMonitor
+from aeroarm.sim.preflight import Posture, check_hover, reachable_postures
+from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
 from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
 
 MAX_TILT_RAD = np.deg2rad(80.0)
 MAX_POSITION_M = 100.0
 MAX_RATE = 1e3
-REACH_TOLERANCE_M = 1e-4
+JUMP_TOLERANCE_M = 1e-2
+"""Allowed gap [m] between a tick's base displacement and its trapezoidal velocity integral (plus 5 %)."""
+
+STATUSES = ("ok", "lost", "diverged", "failed")
 
 
 @dataclass
 class RunLog:
-    """Per-control-step records (arrays after :meth:`finish`). Frames as in :mod:`aeroarm.conventions`."""
+    """A run's outcome: status and cause, wall time, per-step controller timings and the :class:`StepLog`."""
 
-    columns: dict[str, list] = field(default_factory=dict)
+    steps: StepLog
     status: str = "ok"
     cause: str = ""
     wall_time_s: float = 0.0
     control_step_us: list[float] = field(default_factory=list)
-    arrays: dict[str, np.ndarray] = field(default_factory=dict)
-    attrs: dict[str, str] = field(default_factory=dict)
-    """Constant descriptions of logged columns (e.g. the QP's inequality row names)."""
 
-    def add(self, **values) -> None:
-        for key, value in values.items():
-            self.columns.setdefault(key, []).append(value)
+    def read(self, names: list[str] | tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
+        """Logged columns by name (all by default)."""
+        return self.steps.read(names)
 
-    def finish(self) -> dict[str, np.ndarray]:
-        self.arrays = {k: np.asarray(v) for k, v in self.columns.items()}
-        return self.arrays
+    @cached_property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every logged column (for short runs; long runs read the columns they need with :meth:`read`)."""
+        return self.read()
+
+    @property
+    def attrs(self) -> dict:
+        return self.steps.attrs
 
 
-def divergence(truth: PlantState) -> str | None:
+@dataclass(frozen=True)
+class Setup:
+    """What a scenario builds before it runs: true and controller-model descriptions, reference, initial state."""
+
+    truth: RobotDescription
+    model: RobotDescription
+    reference: TaskReference
+    initial: RobotState
+
+
+def divergence(plant: MujocoPlant, previous: PlantState, truth: PlantState) -> str | None:
+    """Why the plant state after one tick is not physical, or None."""
+    warning = plant.instability()
+    if warning is not None:
+        return f"MuJoCo: {warning.rstrip('.')}"
     robot = truth.robot
     if not robot.is_finite():
         return "non-finite state"
@@ -69,11 +96,17 @@ def divergence(truth: PlantState) -> str | None:
         return f"|p_B| = {np.linalg.norm(robot.position):.1f} m beyond 100 m"
     if np.abs(robot.nu).max() > MAX_RATE:
         return "velocity blow-up"
+    moved = robot.position - previous.robot.position
+    expected = 0.5 * (truth.time - previous.time) * (robot.linear_velocity + previous.robot.linear_velocity)
+    gap = float(np.linalg.norm(moved - expected))
+    if gap > JUMP_TOLERANCE_M + 0.05 * float(np.linalg.norm(moved)):
+        return f"non-physical jump: the base moved {np.linalg.norm(moved):.3f} m, its velocity explains {gap:.3f} m less"
     return None
 
 
-def build(scenario: Scenario) -> tuple[RobotDescription, RobotDescription, TaskReference, RobotState]:
-    """True description, controller-model description, reference and initial state of a scenario."""
+def build(scenario: Scenario) -> Setup:
+    """Load, perturb and check a scenario (pre-flight, :mod:`aeroarm.sim.preflight`); raises
+    :class:`InputError` naming the field when it cannot run."""
     truth = load_robot(scenario.robot)
     overrides = scenario.actuators
     airframe = truth.airframe
@@ -84,6 +117,12 @@ def build(scenario: Scenario) -> tuple[RobotDescription, RobotDescription, TaskR
         airframe = dataclasses.replace(airframe, thrust_min=low, thrust_max=high)
     if overrides.motor_time_constant is not None:
         airframe = dataclasses.replace(airframe, motor_time_constant=overrides.motor_time_constant)
+    lag, step = airframe.motor_time_constant, 1.0 / scenario.rates.physics_hz
+    if lag is not None and lag < step:
+        where = "actuators.motor_time_constant" if overrides.motor_time_constant is not None else \
+            f"{truth.source}: motor_time_constant"
+        raise InputError(f"{where} = {lag} s is shorter than the physics step ({step} s), which cannot resolve it; "
+                         "use null for ideal rotors")
     truth = dataclasses.replace(truth, airframe=airframe)
     u = scenario.uncertainty
     model = (
@@ -95,47 +134,51 @@ def build(scenario: Scenario) -> tuple[RobotDescription, RobotDescription, TaskR
                          f"{np.round(truth.q_min, 3).tolist()} .. {np.round(truth.q_max, 3).tolist()}, got {q0.tolist()}")
     arm = ControllerModel(truth)
     ee_home, _, _ = arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
-    check_reachable(scenario, truth, arm, ee_home)
     reference = scenario.reference.build(ee_home)
+    postures = reachable_postures(scenario, truth, arm, ee_home, reference)
+    check_hover(scenario, truth, arm, [Posture("the start posture (initial.joints)", q0), *postures])
     state = RobotState(
         np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0
     )
-    return truth, model, reference, state
+    return Setup(truth, model, reference, state)
 
 
-def check_reachable(scenario: Scenario, robot: RobotDescription, arm: ControllerModel, ee_home: np.ndarray) -> None:
-    """Every end-effector waypoint must be reachable with the joints inside their limits less the controller's
-    margin (the true arm's kinematics); otherwise an :class:`InputError` names the waypoint."""
-    margin = scenario.controller.joint_limits.margin_rad
-    q_min, q_max = robot.q_min + margin, robot.q_max - margin
-    if np.any(q_min >= q_max):
-        joint = robot.joint_names[int(np.argmax(q_min >= q_max))]
-        raise InputError(f"controller.joint_limits.margin_rad = {margin} rad leaves no range for joint '{joint}'")
-    starts = [robot.airframe.home_posture]
-    for name, point in scenario.reference.end_effector.waypoints(ee_home):
-        solution = closest_configuration(arm, point, q_min, q_max, starts)
-        if solution.distance_m > REACH_TOLERANCE_M:
-            raise InputError(
-                f"{name} = {np.round(point, 4).tolist()} m (base frame) is not reachable inside the joint limits "
-                f"less {margin:.4f} rad (closest {1e3 * solution.distance_m:.1f} mm away)"
-            )
-        starts.append(solution.q)
+def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[float], None] | None = None,
+        setup: Setup | None = None) -> RunLog:
+    """Simulate ``scenario`` (built by :func:`build` unless ``setup`` is given); the log is streamed to
+    ``log_path`` (HDF5) or kept in memory. Stops early, with a status other than ``ok``, as the module says."""
+    setup = build(scenario) if setup is None else setup
+    plant = MujocoPlant(setup.truth, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator)
+    controller = WholeBodyController(ControllerModel(setup.model), scenario.controller, scenario.control_period)
+    steps = StepLog(log_path)
+    steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed)
+    log = RunLog(steps)
+    start = time.perf_counter()
+    try:
+        _simulate(scenario, setup, plant, controller, log, progress)
+    finally:
+        log.wall_time_s = time.perf_counter() - start
+        steps.attrs.update(status=log.status, cause=log.cause)
+        steps.close()
+    return log
 
 
-def run(scenario: Scenario, progress: Callable[[float], None] | None = None) -> RunLog:
-    truth_description, model_description, reference, state = build(scenario)
-    plant = MujocoPlant(truth_description, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator)
-    controller = WholeBodyController(ControllerModel(model_description), scenario.controller, scenario.control_period)
+def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: WholeBodyController, log: RunLog,
+              progress: Callable[[float], None] | None) -> None:
+    """The multi-rate loop; sets ``log.status`` and ``log.cause`` when it stops early."""
     # At rest means hovering before t = 0: the held command (and the rotor-lag state) balance the true gravity.
-    truth = plant.reset(state, *static_hover_command(ControllerModel(truth_description), state))
+    truth = plant.reset(setup.initial, *static_hover_command(ControllerModel(setup.truth), setup.initial))
+    cause = plant.instability()
+    if cause is not None:
+        log.status, log.cause = "diverged", f"t = 0.000 s: MuJoCo: {cause}"
+        return
     sensing = SensingLoop(scenario.sensing, scenario.seed, scenario.control_period) if scenario.sensing.enabled else None
     feed_estimate = sensing is not None and scenario.sensing.controller_input == "estimate"
+    monitor = TrackingMonitor(scenario.health)
     control_every = scenario.ticks_per(scenario.rates.control_hz)
     imu_every = scenario.ticks_per(scenario.sensing.imu.rate_hz) if sensing is not None else 0
-    log = RunLog()
     n_ticks = int(round(scenario.duration_s * scenario.tick_hz))
     per_tick = scenario.physics_steps_per_tick
-    start = time.perf_counter()
     for k in range(n_ticks + 1):
         t = k / scenario.tick_hz
         if sensing is not None and k % imu_every == 0:
@@ -147,76 +190,80 @@ def run(scenario: Scenario, progress: Callable[[float], None] | None = None) -> 
                 estimate = sensing.estimate()
                 if not estimate.is_finite():
                     log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite state estimate"
-                    break
+                    return
             seen = estimate if feed_estimate else truth.robot
             if k == 0:
                 controller.reset(seen)
-            ref = reference.at(t)
+            ref = setup.reference.at(t)
             tick = time.perf_counter()
             try:
                 command = controller.step(seen, ref)
             except SimulationError as exc:
                 log.status, log.cause = "failed", f"t = {t:.3f} s: {exc}"
-                break
+                return
             log.control_step_us.append((time.perf_counter() - tick) * 1e6)
-            record(log, t, truth, ref, command)
+            if "qp_active_rows" not in log.attrs:  # constant over the run: once
+                log.attrs["qp_active_rows"] = ",".join(command.row_names)
+            row = step_columns(t, truth, ref, command)
             if sensing is not None:
-                record_estimate(log, sensing, estimate)
+                row |= estimate_columns(sensing, estimate)
+            log.steps.add(**row)
             if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
                 log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
-                break
+                return
+            lost = monitor.update(t, float(np.linalg.norm(row["ref_base_position"] - row["base_position"])),
+                                  float(np.linalg.norm(row["ref_ee_position_base"] - row["ee_position_base"])))
+            if lost is not None:
+                log.status, log.cause = "lost", f"t = {t:.3f} s: {lost}"
+                return
         if k == n_ticks:
-            break
-        truth = plant.step(command.thrusts, command.joint_torques, per_tick)
-        cause = divergence(truth)
+            return
+        previous, truth = truth, plant.step(command.thrusts, command.joint_torques, per_tick)
+        cause = divergence(plant, previous, truth)
         if cause is not None:
             log.status, log.cause = "diverged", f"t = {truth.time:.3f} s: {cause}"
-            break
+            return
         if progress is not None:
             progress(truth.time)
-    log.wall_time_s = time.perf_counter() - start
-    log.finish()
-    return log
 
 
-def record_estimate(log: RunLog, sensing: SensingLoop, estimate: RobotState) -> None:
+def estimate_columns(sensing: SensingLoop, estimate: RobotState) -> dict:
     """The state the estimators produced at this control step (the controller's input when fed back)."""
-    log.add(
-        est_position=estimate.position,
-        est_rotation=estimate.rotation,
-        est_nu=estimate.nu,
-        est_q=estimate.q,
-        est_gyro_bias=sensing.navigation.gyro_bias,
-    )
+    return {
+        "est_position": estimate.position,
+        "est_rotation": estimate.rotation,
+        "est_nu": estimate.nu,
+        "est_q": estimate.q,
+        "est_gyro_bias": sensing.navigation.gyro_bias,
+    }
 
 
-def record(log: RunLog, t: float, truth: PlantState, ref, command: Command) -> None:
+def step_columns(t: float, truth: PlantState, ref: TaskSample, command: Command) -> dict:
+    """One control step's row of the log: true state, reference, commands and QP diagnostics."""
     robot = truth.robot
-    log.add(
-        time=t,
-        base_position=robot.position,
-        rotation=robot.rotation,
-        nu=robot.nu,
-        q=robot.q,
-        ee_position_base=truth.ee_position_base,
-        ref_base_position=np.asarray(ref.base_pos),
-        ref_yaw=float(ref.yaw),
-        ref_ee_position_base=np.asarray(ref.ee_pos),
-        thrusts=command.thrusts,
-        joint_torques=command.joint_torques,
-        generalised_force=command.generalised_force,
-        integral_velocity_error=command.integral_velocity_error,
-        qp_iterations=command.qp_iterations,
-        qp_solve_time_us=command.qp_solve_time_us,
-        qp_status=command.qp_status,
-        qp_ok=command.fallback == 0,
-        qp_fallback=command.fallback,
-        qp_active=command.active_set,
-        active_thrust=command.active_count("thrust"),
-        active_joint_torque=command.active_count("joint_torque"),
-        active_joint_position=command.active_count("joint_position"),
-        integral_saturated=command.integral_saturated,
+    return {
+        "time": t,
+        "base_position": robot.position,
+        "rotation": robot.rotation,
+        "nu": robot.nu,
+        "q": robot.q,
+        "ee_position_base": truth.ee_position_base,
+        "ref_base_position": np.asarray(ref.base_pos),
+        "ref_yaw": float(ref.yaw),
+        "ref_ee_position_base": np.asarray(ref.ee_pos),
+        "thrusts": command.thrusts,
+        "joint_torques": command.joint_torques,
+        "generalised_force": command.generalised_force,
+        "integral_velocity_error": command.integral_velocity_error,
+        "qp_iterations": command.qp_iterations,
+        "qp_solve_time_us": command.qp_solve_time_us,
+        "qp_status": command.qp_status,
+        "qp_ok": command.fallback == 0,
+        "qp_fallback": command.fallback,
+        "qp_active": command.active_set,
+        "active_thrust": command.active_count("thrust"),
+        "active_joint_torque": command.active_count("joint_torque"),
+        "active_joint_position": command.active_count("joint_position"),
+        "integral_saturated": command.integral_saturated,
         **{f"task_error_{task.name}": task.error for task in command.tasks},
-    )
-    if "qp_active_rows" not in log.attrs:  # constant over the run: once
-        log.attrs["qp_active_rows"] = ",".join(command.row_names)
+    }

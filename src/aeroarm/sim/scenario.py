@@ -15,6 +15,7 @@ from aeroarm.errors import InputError, describe_validation_error
 from aeroarm.tree import deep_merge, set_dotted
 from aeroarm.estimation import check_gain_stability
 from aeroarm.sensors.config import check_rates, is_integer_ratio
+from aeroarm.sim.health import HealthConfig
 from aeroarm.sim.sensing import SensingConfig
 from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
@@ -129,10 +130,17 @@ class ActuatorOverrides(BaseModel):
     motor_time_constant: float | None = Field(None, gt=0.0)
 
 
+MAX_PHYSICS_STEPS_PER_TICK = 100
+"""Physics steps per loop tick are bounded: beyond this a step is far below anything the plant resolves."""
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]*$"
+
+
 class Rates(BaseModel):
+    """Physics step rate and control rate [Hz]."""
+
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    physics_hz: float = Field(1000.0, gt=0.0)
-    control_hz: float = Field(200.0, gt=0.0)
+    physics_hz: float = Field(1000.0, ge=1.0, le=1e6)
+    control_hz: float = Field(200.0, ge=1.0, le=1e4)
 
 
 class InitialState(BaseModel):
@@ -146,7 +154,8 @@ class InitialState(BaseModel):
 
 class Scenario(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    name: str
+    name: str = Field(pattern=NAME_PATTERN, max_length=100)
+    """A plain name (letters, digits, '.', '_', '-'): the default output folder is runs/NAME."""
     robot: str = "default"
     reference: ReferenceSpec = ReferenceSpec()
     duration_s: float = Field(gt=0.0)
@@ -158,6 +167,13 @@ class Scenario(BaseModel):
     rates: Rates = Rates()
     controller: ControllerConfig = ControllerConfig()
     sensing: SensingConfig = SensingConfig()
+    health: HealthConfig = HealthConfig()
+
+    @model_validator(mode="after")
+    def _long_enough(self):
+        if self.duration_s < 1.0 / self.rates.control_hz:
+            raise ValueError(f"duration_s ({self.duration_s} s) is shorter than one control period")
+        return self
 
     @property
     def control_period(self) -> float:
@@ -250,9 +266,12 @@ def _check_schedule(scenario: Scenario, source: str) -> None:
             check_gain_stability(sensing.estimator, sensing.gnss.rate_hz)
         except ValueError as exc:
             raise InputError(f"{source}: sensing.estimator.{exc}") from exc
+    what = "control_hz and sensing.imu.rate_hz" if sensing.enabled else "control_hz"
     if not is_integer_ratio(rates.physics_hz, scenario.tick_hz):
-        what = "control_hz and sensing.imu.rate_hz" if sensing.enabled else "control_hz"
         raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
+    if scenario.physics_steps_per_tick > MAX_PHYSICS_STEPS_PER_TICK:
+        raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) is more than "
+                         f"{MAX_PHYSICS_STEPS_PER_TICK} physics steps per tick of {what} ({scenario.tick_hz} Hz)")
 
 
 def scenario_yaml(scenario: Scenario) -> str:

@@ -30,7 +30,7 @@ class SensingConfig(BaseModel):
     state the controller reads (``estimate`` closes the loop through the sensors).
     """
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     enabled: bool = False
     controller_input: Literal["estimate", "truth"] = "estimate"
     imu: IMUConfig = IMUConfig()

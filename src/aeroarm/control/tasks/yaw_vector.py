@@ -1,13 +1,33 @@
-"""Yaw task X_psi = R^T e1 (base frame): Xdot = S(X) omega, J = [0 S(X) 0], drift S(omega)^2 X (paper eq. joints_qp)."""
+"""Yaw task X_psi = R^T e1 (base frame): Xdot = S(X) omega, J = [0 S(X) 0], drift S(omega)^2 X (paper eq. joints_qp).
+
+The paper's proportional term Kp (X_psi,d - X_psi) pulls the base about z with a strength that goes as the sine of
+the yaw error: it vanishes at an error of pi (X_psi,d = -X_psi, parallel to X_psi, outside the range of S(X)),
+where the vehicle would never turn. Beyond ``MAX_PULL_RAD`` (pi/2, where the pull is largest) the desired vector
+in that term is therefore rotated about z back to ``MAX_PULL_RAD`` from X_psi: the same law for errors up to
+pi/2, the largest pull beyond, and at exactly pi a turn in a fixed direction (towards negative yaw).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
 from aeroarm.control.tasks.rows import TaskRows, pd_target
-from aeroarm.conventions import E1, Vector, skew
+from aeroarm.conventions import E1, Vector, rot_z, skew
 from aeroarm.reference.tasks import TaskSample
 from aeroarm.state import RobotState
+
+MAX_PULL_RAD = 0.5 * np.pi
+
+
+def pulled_target(x: Vector, x_d: Vector) -> Vector:
+    """X_psi,d, or X_psi,d rotated about z to ``MAX_PULL_RAD`` from X_psi when the angle between their horizontal
+    parts is larger (the signed angle from X_psi to X_psi,d about z, which is minus the yaw error; -pi counts
+    as +pi)."""
+    angle = float(np.arctan2(x[0] * x_d[1] - x[1] * x_d[0], x[0] * x_d[0] + x[1] * x_d[1]))
+    if abs(angle) <= MAX_PULL_RAD:
+        return x_d
+    angle = np.pi if angle == -np.pi else angle
+    return rot_z(np.copysign(MAX_PULL_RAD, angle) - angle) @ x_d
 
 
 def yaw_vector_task(state: RobotState, ref: TaskSample, kp: Vector, kv: Vector, weight: Vector) -> TaskRows:
@@ -17,5 +37,6 @@ def yaw_vector_task(state: RobotState, ref: TaskSample, kp: Vector, kv: Vector, 
     jacobian = np.zeros((3, state.nu.size))
     jacobian[:, 3:6] = s_x
     s_w = skew(omega)
-    target = pd_target(ref.x_psi_ddot, ref.x_psi_dot, s_x @ omega, ref.x_psi, x, kp, kv)
-    return TaskRows("yaw_vector", jacobian, s_w @ s_w @ x, target, weight, ref.x_psi - x)
+    x_d = pulled_target(x, ref.x_psi)
+    target = pd_target(ref.x_psi_ddot, ref.x_psi_dot, s_x @ omega, x_d, x, kp, kv)
+    return TaskRows("yaw_vector", jacobian, s_w @ s_w @ x, target, weight, x_d - x)
