@@ -60,6 +60,12 @@ def test_user_robot_directory_is_accepted(robot_copy: Path) -> None:
         ({"rotors": [{"position": [x, 0.0, 0.0], "spin": s} for x, s in
                      [(0.2, "ccw"), (-0.2, "ccw"), (0.1, "cw"), (-0.1, "cw")]]}, "rotors"),
         ({"urdf": "missing.urdf"}, "missing.urdf: file not found"),
+        ({"home_posture": [0.0, float("nan"), -0.5, 0.0, -0.3]}, "home_posture"),
+        ({"joint_damping": float("nan")}, "joint_damping"),
+        ({"joint_damping": {"elbow": float("inf")}}, "joint_damping"),
+        ({"motor_time_constant": float("inf")}, "motor_time_constant"),
+        ({"yaw_moment_coefficient": float("nan")}, "yaw_moment_coefficient"),
+        ({"rotors": [{"position": [0.2, float("nan"), 0.0], "spin": "ccw"}] * 4}, "rotors"),
     ],
 )
 def test_bad_robot_input_gives_one_line_error_and_exit_2(robot_copy: Path, changes: dict, expected: str) -> None:
@@ -109,6 +115,23 @@ def test_missing_file_exit_2(tmp_path: Path) -> None:
         ("initial.yaw=.nan", "initial.yaw"),
         ("initial.joints=[0, 0]", "initial.joints"),
         ("controller.joint_limits.margin_rad=3", "controller.joint_limits.margin_rad"),
+        ("rates.physics_hz=1e300", "rates.physics_hz"),
+        ("rates.physics_hz=200000", "rates.physics_hz (200000.0 Hz) is more than 100 physics steps per tick"),
+        ("rates.control_hz=.nan", "rates.control_hz"),
+        ("sensing.imu.rate_hz=.inf", "sensing.imu.rate_hz"),
+        ("sensing.gnss.velocity_accuracy=.nan", "sensing.gnss.velocity_accuracy"),
+        ("sensing.imu.accelerometer.noise_density=.inf", "sensing.imu.accelerometer.noise_density"),
+        ("sensing.joint_velocity_filter.time_constant_s=.nan", "sensing.joint_velocity_filter.time_constant_s"),
+        ("sensing.imu.mount_position=[0, .nan, 0]", "sensing.imu.mount_position"),
+        ("actuators.motor_time_constant=1e-9", "actuators.motor_time_constant = 1e-09 s is shorter than the physics"),
+        ("actuators.motor_time_constant=.inf", "actuators.motor_time_constant"),
+        ("actuators.thrust_range=[0, 5]", "actuators.thrust_range = [0, 5] N cannot hover"),
+        ("name=../../x", "name"),
+        ("name=/abs/path", "name"),
+        ("health.lost_after_s=0", "health.lost_after_s"),
+        ("health.warn_ee_error_m=0.5", "warn_ee_error_m (0.5 m) must not exceed lost_ee_error_m"),
+        ("health.hover_margin=.nan", "health.hover_margin"),
+        ("duration_s=0.001", "duration_s (0.001 s) is shorter than one control period"),
     ],
 )
 def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:

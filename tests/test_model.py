@@ -125,3 +125,12 @@ def test_inverse_kinematics_finds_reachable_and_rejects_far_targets(robot) -> No
                 for _ in range(200))
     far = np.array([0.0, 0.0, -(reach + 1.0)])
     assert closest_configuration(model, far, robot.q_min, robot.q_max, [home]).distance_m > 0.9
+    # Out of reach, the distance reported is (up to 1 mm) the smallest over 20000 random configurations, and is
+    # met by the configuration returned.
+    samples = np.array([model.arm_kinematics(q, zero)[0] for q in rng.uniform(robot.q_min, robot.q_max, (20000, 5))])
+    for target in (np.array([0.5, 0.0, -0.1]), np.array([0.0, 0.0, -0.2]), np.array([0.1, -0.4, 0.1])):
+        solution = closest_configuration(model, target, robot.q_min, robot.q_max, [home])
+        sampled = float(np.linalg.norm(samples - target, axis=1).min())
+        assert sampled > 0.01  # out of reach
+        assert solution.distance_m <= sampled + 1e-3
+        assert solution.distance_m == pytest.approx(np.linalg.norm(model.arm_kinematics(solution.q, zero)[0] - target))

@@ -45,8 +45,17 @@ def so3_exp(w: ArrayLike) -> Matrix:
 
 
 def so3_log(r: ArrayLike) -> Vector:
-    """Rotation vector w with Exp(w) = r (|w| <= pi)."""
+    """Rotation vector w with Exp(w) = r (|w| <= pi); ``r`` of shape (3, 3), or (N, 3, 3) for N vectors."""
     r = np.asarray(r, dtype=float)
+    if r.ndim == 3:
+        cos_t = np.clip(0.5 * (np.trace(r, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+        theta = np.arccos(cos_t)
+        skew_part = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], axis=1)
+        scale = np.where(theta < 1e-8, 0.5, theta / (2.0 * np.sin(np.maximum(theta, 1e-8))))
+        w = scale[:, None] * skew_part
+        for i in np.flatnonzero(np.pi - theta < 1e-6):  # near pi the skew part vanishes: one at a time
+            w[i] = so3_log(r[i])
+        return w
     cos_t = np.clip(0.5 * (np.trace(r) - 1.0), -1.0, 1.0)
     theta = float(np.arccos(cos_t))
     if theta < 1e-8:

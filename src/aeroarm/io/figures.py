@@ -1,8 +1,12 @@
 """The paper's figure set from a run's arrays (matplotlib, Agg, PNG): tracking of base position, yaw and
-end effector (base frame), rotor thrusts, joint torques and joint angles with their limits dashed."""
+end effector (base frame), rotor thrusts, joint torques and joint angles with their limits dashed.
+
+Series longer than ``MAX_POINTS`` samples (a 200 Hz log beyond 50 s) are drawn as their min/max band over
+consecutive buckets (:func:`plot_series`), which is what a line through every sample shows at figure resolution."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import matplotlib
@@ -16,10 +20,26 @@ from aeroarm.robot.description import RobotDescription  # noqa: E402
 
 POSITION_LABELS = ["x [m]", "y [m]", "z [m]"]
 MM_LABELS = ["x [mm]", "y [mm]", "z [mm]"]
-FIGURE_COLUMNS = ("time", "base_position", "rotation", "nu", "q", "ee_position_base", "ref_base_position", "ref_yaw",
-                  "ref_ee_position_base", "thrusts", "joint_torques", "est_position", "est_rotation", "est_nu", "est_q")
-"""The logged columns :func:`write_figures` reads."""
+MAX_POINTS = 10_000
 STYLE = {"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "lines.linewidth": 1.2, "savefig.dpi": 150}
+
+
+def plot_series(ax: plt.Axes, time: np.ndarray, values: np.ndarray, color: str, dashed: bool = False,
+                **line: object) -> None:
+    """One series on ``ax``: a line through every sample, or, beyond ``MAX_POINTS`` samples, the band between the
+    minimum and the maximum of each of MAX_POINTS / 2 buckets of consecutive samples, outlined in the line's
+    colour and width (what a line through every sample shows at figure resolution, at a fraction of the cost)."""
+    style = "--" if dashed else "-"
+    n = len(values)
+    if n <= MAX_POINTS:
+        ax.plot(time, values, style, color=color, **line)
+        return
+    size = int(np.ceil(2 * n / MAX_POINTS))
+    whole = n // size * size
+    blocks = np.concatenate([values[:whole].reshape(-1, size), values[n - size:][None, :]])  # last: the tail
+    centres = np.concatenate([time[:whole].reshape(-1, size).mean(axis=1), time[-1:]])
+    ax.fill_between(centres, blocks.min(axis=1), blocks.max(axis=1), color=color, linestyle=style,
+                    linewidth=line.pop("linewidth", plt.rcParams["lines.linewidth"]), **line)
 
 
 def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], reference: np.ndarray, title: str,
@@ -29,9 +49,9 @@ def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], refer
     n = reference.shape[1]
     fig, axes = plt.subplots(n, 1, figsize=(6.4, 1.2 + 1.35 * n), sharex=True, squeeze=False)
     for i, ax in enumerate(axes[:, 0]):
-        ax.plot(time, scale * reference[:, i], "k--", label="reference")
+        plot_series(ax, time, scale * reference[:, i], "k", dashed=True, label="reference")
         for k, (label, values) in enumerate(series.items()):
-            ax.plot(time, scale * values.reshape(len(time), -1)[:, i], f"C{k}", label=label)
+            plot_series(ax, time, scale * values.reshape(len(time), -1)[:, i], f"C{k}", label=label)
         ax.set_ylabel(ylabels[i])
     axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=1 + len(series), frameon=False)
     fig.suptitle(title, fontsize=10)
@@ -41,7 +61,7 @@ def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], refer
     plt.close(fig)
 
 
-def yaw_of_log(arrays: dict[str, np.ndarray]) -> np.ndarray:
+def yaw_of_log(arrays: Mapping[str, np.ndarray]) -> np.ndarray:
     """Continuous (unwrapped) yaw [rad] of the logged base rotations."""
     rotation = arrays["rotation"]
     return np.unwrap(np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0]))
@@ -51,7 +71,7 @@ def _with_limits(path: Path, time: np.ndarray, values: np.ndarray, low: np.ndarr
                  title: str, ylabel: str, labels: list[str]) -> None:
     fig, ax = plt.subplots(figsize=(6.4, 3.9))
     for i in range(values.shape[1]):
-        ax.plot(time, values[:, i], color=f"C{i}", label=labels[i])
+        plot_series(ax, time, values[:, i], f"C{i}", label=labels[i])
     for i, (lo, hi) in enumerate(zip(low, high)):
         color = f"C{i}" if np.ptp(low) > 0 or np.ptp(high) > 0 else "k"
         for bound in (lo, hi):
@@ -68,24 +88,25 @@ def _with_limits(path: Path, time: np.ndarray, values: np.ndarray, low: np.ndarr
     plt.close(fig)
 
 
-def _estimation_errors(path: Path, arrays: dict[str, np.ndarray], joints: list[str]) -> None:
+def _estimation_errors(path: Path, arrays: Mapping[str, np.ndarray], joints: list[str]) -> None:
     """Estimate minus truth: base position and velocity (world), attitude (rotation vector of R^T R_hat, base
     frame: roll, pitch, yaw parts) and joint velocities (the joint angles differ by the encoder quantisation
     only, white within +-Delta/2; their RMS is in the legend)."""
     t = arrays["time"]
-    attitude = np.array([so3_log(r.T @ r_hat) for r, r_hat in zip(arrays["rotation"], arrays["est_rotation"])])
+    attitude = so3_log(np.einsum("nji,njk->nik", arrays["rotation"], arrays["est_rotation"]))  # R^T R_hat
+    velocity_error = arrays["est_nu"] - arrays["nu"]
+    angle_rms = np.sqrt(np.mean((arrays["est_q"] - arrays["q"]) ** 2, axis=0))
     panels = [
         ("position [mm]", 1e3 * (arrays["est_position"] - arrays["base_position"]), ["x", "y", "z"]),
-        ("velocity [mm/s]", 1e3 * (arrays["est_nu"][:, 0:3] - arrays["nu"][:, 0:3]), ["x", "y", "z"]),
+        ("velocity [mm/s]", 1e3 * velocity_error[:, 0:3], ["x", "y", "z"]),
         ("attitude [mrad]", 1e3 * attitude, ["roll", "pitch", "yaw"]),
-        ("joint velocity [rad/s]", arrays["est_nu"][:, 6:] - arrays["nu"][:, 6:], [
-            f"{name} (angle rms {1e3 * np.sqrt(np.mean((arrays['est_q'][:, i] - arrays['q'][:, i]) ** 2)):.2f} mrad)"
-            for i, name in enumerate(joints)]),
+        ("joint velocity [rad/s]", velocity_error[:, 6:],
+         [f"{name} (angle rms {1e3 * rms:.2f} mrad)" for name, rms in zip(joints, angle_rms)]),
     ]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 7.6), sharex=True)
     for ax, (ylabel, values, labels) in zip(axes, panels):
         for i, label in enumerate(labels):
-            ax.plot(t, values[:, i], color=f"C{i}", label=label, linewidth=0.7, alpha=0.8)
+            plot_series(ax, t, values[:, i], f"C{i}", label=label, linewidth=0.7, alpha=0.8)
         ax.set_ylabel(ylabel)
         ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7, frameon=False)
     fig.suptitle("State estimation error (estimate - truth)", fontsize=10)
@@ -95,8 +116,9 @@ def _estimation_errors(path: Path, arrays: dict[str, np.ndarray], joints: list[s
     plt.close(fig)
 
 
-def write_figures(out_dir: Path, arrays: dict[str, np.ndarray], robot: RobotDescription) -> list[Path]:
-    """Write the figure set into ``out_dir`` (plus the estimation errors when the run had sensing)."""
+def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotDescription) -> list[Path]:
+    """Write the figure set into ``out_dir`` (plus the estimation errors when the run had sensing). ``arrays`` may
+    read each column when looked up (:class:`aeroarm.io.log.Columns`): each figure uses only its own."""
     out_dir.mkdir(parents=True, exist_ok=True)
     t = arrays["time"]
     airframe = robot.airframe
@@ -109,8 +131,9 @@ def write_figures(out_dir: Path, arrays: dict[str, np.ndarray], robot: RobotDesc
         _tracking(paths["yaw"], t, {"actual": yaw_of_log(arrays)}, arrays["ref_yaw"], "Yaw", ["yaw [rad]"])
         _tracking(paths["end_effector"], t, {"actual": arrays["ee_position_base"]}, arrays["ref_ee_position_base"],
                   "End-effector position (base frame)", MM_LABELS, 1e3)
-        n_rotors = arrays["thrusts"].shape[1]
-        _with_limits(paths["rotor_thrusts"], t, arrays["thrusts"], np.full(n_rotors, airframe.thrust_min),
+        thrusts = arrays["thrusts"]
+        n_rotors = thrusts.shape[1]
+        _with_limits(paths["rotor_thrusts"], t, thrusts, np.full(n_rotors, airframe.thrust_min),
                      np.full(n_rotors, airframe.thrust_max), "Commanded rotor thrusts (limits dashed)", "thrust [N]",
                      [f"F{i + 1}" for i in range(n_rotors)])
         _with_limits(paths["joint_torques"], t, arrays["joint_torques"], -robot.torque_max, robot.torque_max,

@@ -5,7 +5,8 @@ attributes. Frames and units of every column are those of :mod:`aeroarm.conventi
 from __future__ import annotations
 
 import csv
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from importlib.metadata import version
 from pathlib import Path
 from typing import Any
@@ -102,36 +103,74 @@ class StepLog:
         wanted = self._memory if names is None else [n for n in names if n in self._memory]
         return {name: np.concatenate(self._memory[name]) for name in wanted}
 
+    def columns(self) -> Mapping[str, np.ndarray]:
+        """The logged columns: from the file, each read when it is looked up (:class:`Columns`); in memory, a dict."""
+        self.close()
+        return Columns(self.path) if self.path is not None else self.read()
+
+
+class Columns(Mapping[str, np.ndarray]):
+    """Read-on-access view of a log file's columns, for long runs: only the columns in use are in memory."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        with open_log(path) as f:
+            self._names = list(f)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in self._names:
+            raise KeyError(name)
+        return read_log(self.path, [name])[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+
+@contextmanager
+def open_log(path: Path) -> Iterator[h5py.File]:
+    """A log file open for reading; an :class:`InputError` when ``path`` is not a readable aeroarm log."""
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise InputError(f"{path}: not a readable aeroarm log (HDF5: {str(exc).splitlines()[0]})") from exc
+    with f:
+        if "config_yaml" not in f.attrs:
+            raise InputError(f"{path}: not an aeroarm log (no config_yaml attribute)")
+        yield f
+
 
 def read_log(path: Path, names: Iterable[str] | None = None, attrs: bool = False) -> dict[str, Any]:
-    """Columns of a log file (text as ``str`` objects), and its attributes under ``"attrs"`` if asked;
-    an :class:`InputError` when ``path`` is not a readable aeroarm log."""
-    try:
-        with h5py.File(path, "r") as f:
-            if "config_yaml" not in f.attrs:
-                raise InputError(f"{path}: not an aeroarm log (no config_yaml attribute)")
-            wanted = list(f) if names is None else [n for n in names if n in f]
+    """Columns of a log file (all when ``names`` is None; text as ``str`` objects), and its attributes under
+    ``"attrs"`` if asked; an :class:`InputError` when ``path`` is not a readable aeroarm log."""
+    with open_log(path) as f:
+        wanted = list(f) if names is None else [n for n in names if n in f]
+        try:
             data = {n: f[n].asstr()[()] if h5py.check_string_dtype(f[n].dtype) else f[n][()] for n in wanted}
-            if attrs:
-                data["attrs"] = dict(f.attrs)
-            return data
-    except (OSError, KeyError, ValueError) as exc:
-        if isinstance(exc, InputError):
-            raise
-        raise InputError(f"{path}: not a readable aeroarm log (HDF5: {str(exc).splitlines()[0]})") from exc
+        except (OSError, KeyError, ValueError) as exc:  # a damaged dataset
+            raise InputError(f"{path}: not a readable aeroarm log (HDF5: {str(exc).splitlines()[0]})") from exc
+        if attrs:
+            data["attrs"] = dict(f.attrs)
+        return data
 
 
 def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
     """One CSV per logged quantity into the existing folder ``out_dir`` (time in the first column; vectors and
     matrices flattened per step; text columns quoted)."""
-    data = read_log(log_path)
+    data = Columns(log_path)  # one column in memory at a time
     if "time" not in data:
         raise InputError(f"{log_path}: the log holds no control step (the run stopped before its first one)")
     time = data["time"]
     written = []
-    for name, values in data.items():
+    for name in data:
         if name == "time":
             continue
+        values = data[name]
         path = out_dir / f"{name}.csv"
         if values.dtype == object:
             with path.open("w", newline="") as f:

@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from aeroarm.errors import InputError
-from aeroarm.io.figures import FIGURE_COLUMNS, write_figures
+from aeroarm.io.figures import write_figures
 from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import Setup, run
 from aeroarm.sim.scenario import Scenario, scenario_yaml
@@ -77,5 +77,5 @@ def simulate_into(directory: Path, scenario: Scenario, setup: Setup,
     (directory / "config.yaml").write_text(scenario_yaml(scenario))
     (directory / "metrics.json").write_text(json.dumps(metrics, indent=2))
     if log.steps.n_steps:  # a run that stopped before its first control step has nothing to plot
-        write_figures(directory / "figures", log.read(FIGURE_COLUMNS), setup.truth)
+        write_figures(directory / "figures", log.columns(), setup.truth)
     return metrics

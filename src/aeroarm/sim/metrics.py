@@ -8,6 +8,8 @@ trusted blindly (:func:`run_warnings`).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from aeroarm.conventions import wrap_angle
@@ -21,10 +23,6 @@ MEASURED_KEYS = ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "fin
                  "final_yaw_error_rad", "qp", "violations", "extremes", "wall_time_s", "real_time_factor",
                  "control_step_us")
 """Keys that are null in the metrics of a run that stopped before its first logged control step."""
-COLUMNS = ("time", "base_position", "rotation", "nu", "q", "ee_position_base", "ref_base_position", "ref_yaw",
-           "ref_ee_position_base", "thrusts", "joint_torques", "qp_iterations", "qp_solve_time_us", "qp_ok",
-           "qp_fallback", "est_position", "est_rotation", "est_nu", "est_q")
-"""The logged columns the metrics read."""
 
 
 def _rmse(error: np.ndarray) -> list[float]:
@@ -37,27 +35,29 @@ def _rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
-def estimation_metrics(a: dict[str, np.ndarray]) -> dict:
+def estimation_metrics(a: Mapping[str, np.ndarray]) -> dict:
     """Estimate-vs-truth errors at the control rate: position [m] and velocity [m/s] per world axis, attitude
     (angle of R_hat^T R) plus its tilt (angle between body z axes) and yaw parts [rad], joints per joint [rad]."""
     rotation, estimate = a["rotation"], a["est_rotation"]
     tilt = np.arccos(np.clip(np.einsum("ni,ni->n", rotation[:, :, 2], estimate[:, :, 2]), -1.0, 1.0))
     yaw = wrap_angle(np.arctan2(estimate[:, 1, 0], estimate[:, 0, 0]) - np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0]))
-    n = a["q"].shape[1]
+    attitude = _rotation_angle(estimate, rotation)
+    del rotation, estimate  # a long run's columns are read one group at a time
+    velocity_error = a["est_nu"] - a["nu"]
     return {
         "rmse_position_m": _rmse(a["est_position"] - a["base_position"]),
-        "rmse_velocity_m_s": _rmse(a["est_nu"][:, 0:3] - a["nu"][:, 0:3]),
-        "rmse_attitude_rad": float(np.sqrt(np.mean(_rotation_angle(estimate, rotation) ** 2))),
+        "rmse_velocity_m_s": _rmse(velocity_error[:, 0:3]),
+        "rmse_attitude_rad": float(np.sqrt(np.mean(attitude**2))),
         "rmse_tilt_rad": float(np.sqrt(np.mean(tilt**2))),
         "rmse_yaw_rad": float(np.sqrt(np.mean(yaw**2))),
         "rmse_joint_rad": _rmse(a["est_q"] - a["q"]),
-        "rmse_joint_velocity_rad_s": _rmse(a["est_nu"][:, 6:6 + n] - a["nu"][:, 6:6 + n]),
+        "rmse_joint_velocity_rad_s": _rmse(velocity_error[:, 6:]),
     }
 
 
 def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     """The metrics of a run; ``robot`` is the true (plant) description."""
-    a = log.read(COLUMNS)
+    a = log.columns()  # each column read when used: a long run's log is not held in memory at once
     header = {
         "scenario": scenario.name,
         "seed": scenario.seed,
@@ -71,7 +71,9 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     airframe = robot.airframe
     base_error = a["ref_base_position"] - a["base_position"]
     ee_error = a["ref_ee_position_base"] - a["ee_position_base"]
-    yaw = np.arctan2(a["rotation"][:, 1, 0], a["rotation"][:, 0, 0])
+    rotation = a["rotation"]
+    yaw = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
+    del rotation
     yaw_error = wrap_angle(a["ref_yaw"] - yaw)
     thrusts, torques, q = a["thrusts"], a["joint_torques"], a["q"]
     tol = VIOLATION_TOLERANCE
@@ -119,7 +121,7 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     return metrics
 
 
-def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: dict[str, np.ndarray],
+def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: Mapping[str, np.ndarray],
                  base_error: np.ndarray, ee_error: np.ndarray) -> list[str]:
     """Plain-language flags of a run that should not be trusted blindly (the status is unchanged): limit
     overruns, QP fallbacks, large but bounded tracking errors and sustained rotor saturation, each with when."""

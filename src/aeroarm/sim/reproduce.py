@@ -138,20 +138,20 @@ def estimation_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, 
 
 def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
     """``out/table.md`` and the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png``."""
-    from aeroarm.io.figures import FIGURE_COLUMNS, write_comparison
-    from aeroarm.io.log import read_log
+    from aeroarm.io.figures import write_comparison
+    from aeroarm.io.log import Columns
 
     figures = []
     for scenario in dict.fromkeys(e.scenario for e in experiments):
         group = [e for e in experiments if e.scenario == scenario]
         if len({e.integral for e in group}) > 1:  # with vs without the integral, per profile
             for profile in dict.fromkeys(e.profile for e in group):
-                runs = {f"integral {'on' if e.integral else 'off'}": read_log(out / "runs" / e.key / "log.h5", FIGURE_COLUMNS)
+                runs = {f"integral {'on' if e.integral else 'off'}": Columns(out / "runs" / e.key / "log.h5")
                         for e in group if e.profile == profile}
                 figures += write_comparison(out / "figures", f"{scenario}-{profile}", f"{scenario}, {profile} gains",
                                             runs)
         else:  # one integral setting: the profiles side by side
-            runs = {f"{e.profile} gains": read_log(out / "runs" / e.key / "log.h5", FIGURE_COLUMNS) for e in group}
+            runs = {f"{e.profile} gains": Columns(out / "runs" / e.key / "log.h5") for e in group}
             figures += write_comparison(out / "figures", scenario, scenario, runs)
     seeds = sorted({m["seed"] for m in metrics.values()})
     text = [

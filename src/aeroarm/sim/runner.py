@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -60,6 +60,10 @@ class RunLog:
     def read(self, names: list[str] | tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
         """Logged columns by name (all by default)."""
         return self.steps.read(names)
+
+    def columns(self) -> Mapping[str, np.ndarray]:
+        """Logged columns read when looked up (what long runs use: only the columns in use are in memory)."""
+        return self.steps.columns()
 
     @cached_property
     def arrays(self) -> dict[str, np.ndarray]:

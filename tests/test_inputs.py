@@ -1,0 +1,177 @@
+"""Every bad input a one-line error where it enters (exit 2, nothing written, no traceback); Ctrl-C and outputs
+that cannot be written, through the real command."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from aeroarm.robot.loader import robot_path
+
+
+def run_cli(*args: str, cwd: Path | None = None, prefix: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+    return subprocess.run([*prefix, sys.executable, "-m", "aeroarm", *args], capture_output=True, text=True,
+                          timeout=300, cwd=cwd)
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess, *expected: str) -> str:
+    assert result.returncode == 2, (result.returncode, result.stderr)
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    for text in expected:
+        assert text in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.fixture()
+def robot_copy(tmp_path: Path) -> Path:
+    folder = tmp_path / "robot"
+    shutil.copytree(robot_path(None).parent, folder)
+    return folder
+
+
+def edit_urdf(folder: Path, old: str, new: str) -> None:
+    urdf = folder / "robot.urdf"
+    text = urdf.read_text()
+    assert old in text
+    urdf.write_text(text.replace(old, new, 1))
+
+
+SECOND_PARENT = ('<joint name="extra" type="revolute"><parent link="base_link"/><child link="link2"/>'
+                 '<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="5" velocity="10"/></joint>\n  <link name="link1">')
+LOOP = ('<joint name="loop" type="revolute"><parent link="link5"/><child link="link2"/><axis xyz="0 1 0"/>'
+        '<limit lower="-1" upper="1" effort="5" velocity="10"/></joint>\n  <link name="end_effector"/>')
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "expected"),
+    [
+        ('<mass value="0.15"/>', '<mass value="nan"/>', "link 'link2'/mass: attribute 'value' must be a finite number"),
+        ('izz="3.0e-05"', 'izz="inf"', "link 'link2'/inertia: attribute 'izz' must be a finite number"),
+        ('<origin xyz="0 0 -0.15" rpy="0 0 0"/>', '<origin xyz="0 zero -0.15" rpy="0 0 0"/>', "origin xyz"),
+        ('<link name="link1">', SECOND_PARENT, "link 'link2' is the child of two joints ('extra' and 'shoulder')"),
+        ('<link name="end_effector"/>', LOOP, "the URDF must be a tree (no kinematic loops)"),
+        ('<link name="end_effector"/>', '<link name="end_effector"/><link name="link3"/>', "'link3' is empty or used"),
+    ],
+)
+def test_bad_urdf_is_one_line_naming_file_and_field(robot_copy: Path, old: str, new: str, expected: str) -> None:
+    edit_urdf(robot_copy, old, new)
+    line = assert_one_line_error(run_cli("model", "check", str(robot_copy)), expected)
+    assert "robot.urdf" in line
+
+
+def test_robot_without_actuated_joints_is_rejected(robot_copy: Path) -> None:
+    urdf = robot_copy / "robot.urdf"
+    urdf.write_text(urdf.read_text().replace('type="revolute"', 'type="fixed"'))
+    airframe = robot_copy / "airframe.yaml"
+    airframe.write_text(airframe.read_text().replace("home_posture: [0.0, -0.6, -0.5, 0.0, -0.3]", "home_posture: []"))
+    assert_one_line_error(run_cli("model", "check", str(robot_copy)), "no revolute or continuous joint")
+
+
+def test_one_joint_arm_checks_and_flies(robot_copy: Path, tmp_path: Path) -> None:
+    """A turret alone: the model agrees with the plant, and a run with the end effector held at home is ok."""
+    urdf = robot_copy / "robot.urdf"
+    text = urdf.read_text()
+    for joint in ("shoulder", "elbow", "wrist_roll", "wrist_pitch"):
+        text = text.replace(f'<joint name="{joint}" type="revolute">', f'<joint name="{joint}" type="fixed">')
+    urdf.write_text(text)
+    airframe = robot_copy / "airframe.yaml"
+    airframe.write_text(airframe.read_text().replace("home_posture: [0.0, -0.6, -0.5, 0.0, -0.3]", "home_posture: [0.0]"))
+    result = run_cli("model", "check", str(robot_copy), "--states", "5")
+    assert result.returncode == 0, result.stderr
+    result = run_cli("run", "s1-setpoint", "--set", f"robot={robot_copy}", "--set", "reference.end_effector.segments=[]",
+                     "--set", "duration_s=1", "--out", str(tmp_path / "run"), "--json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.strip().splitlines()[-1])["status"] == "ok"
+
+
+@pytest.mark.parametrize("states", ["0", "-5", "many"])
+def test_model_check_needs_at_least_one_state(states: str) -> None:
+    assert_one_line_error(run_cli("model", "check", "--states", states), "--states", "positive integer")
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("finished") / "run"
+    result = run_cli("run", "s1-setpoint", "--set", "duration_s=0.5", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+def test_export_of_a_truncated_or_foreign_log_is_one_line(finished_run: Path, tmp_path: Path) -> None:
+    truncated = tmp_path / "truncated"
+    truncated.mkdir()
+    data = (finished_run / "log.h5").read_bytes()
+    (truncated / "log.h5").write_bytes(data[: len(data) // 2])
+    assert_one_line_error(run_cli("export", str(truncated), "--csv"), "log.h5", "not a readable aeroarm log")
+    assert not (truncated / "csv").exists()
+    text = tmp_path / "notes.h5"
+    text.write_text("not HDF5 at all")
+    assert_one_line_error(run_cli("export", str(text), "--csv"), "notes.h5", "not a readable aeroarm log")
+
+
+def test_export_out_must_be_a_new_folder_or_an_earlier_export(finished_run: Path, tmp_path: Path) -> None:
+    existing = tmp_path / "table.csv"
+    existing.write_text("precious")
+    assert_one_line_error(run_cli("export", str(finished_run), "--csv", "--out", str(existing)),
+                          "--out", "exists and is not a directory")
+    assert existing.read_text() == "precious"
+    out = tmp_path / "csv"
+    for _ in range(2):  # an earlier export is replaced
+        result = run_cli("export", str(finished_run), "--csv", "--out", str(out))
+        assert result.returncode == 0, result.stderr
+    assert "thrusts.csv" in json.loads((out / "export.json").read_text())["files"]
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def _without_root_override() -> tuple[str, ...]:
+    """A command prefix under which permission bits hold (root bypasses them unless its capability is dropped)."""
+    if os.geteuid() != 0:
+        return ()
+    if shutil.which("setpriv") is None:
+        pytest.skip("running as root without setpriv: a read-only folder cannot be made")
+    return ("setpriv", "--inh-caps=-dac_override,-dac_read_search", "--bounding-set=-dac_override,-dac_read_search")
+
+
+def test_out_in_a_read_only_folder_fails_before_simulating(tmp_path: Path) -> None:
+    prefix = _without_root_override()
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o555)
+    try:
+        started = time.perf_counter()
+        result = run_cli("run", "s2-tracking", "--out", str(locked / "run"), prefix=prefix)
+        elapsed = time.perf_counter() - started
+    finally:
+        locked.chmod(0o755)
+    assert_one_line_error(result, "--out", "cannot write in", "locked")
+    assert elapsed < 30.0  # the 40 s scenario was not simulated first (it takes longer than that here)
+    assert list(locked.iterdir()) == []
+
+
+def test_ctrl_c_is_one_line_exit_130_and_keeps_the_earlier_output(finished_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    shutil.copytree(finished_run, out)
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    process = subprocess.Popen([sys.executable, "-m", "aeroarm", "run", "s2-tracking", "--out", str(out)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120.0
+    while not list(tmp_path.glob(".run-new-*/log.h5")) and time.monotonic() < deadline:  # simulating
+        time.sleep(0.05)
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert stderr.strip().splitlines() == ["aeroarm: interrupted; nothing was written and earlier outputs are intact"]
+    after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after == before
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no staging folder left behind
