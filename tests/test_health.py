@@ -218,3 +218,13 @@ def test_a_yaw_step_of_pi_converges() -> None:
     yaw = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
     assert abs(wrap_angle(np.pi - yaw[len(yaw) // 4])) < np.pi - 0.5  # it really turned, early on
     assert np.allclose(rot_z(0.0), rotation[0])
+
+
+def test_a_run_may_not_start_lost() -> None:
+    """A start 2 m from the base reference (or with the arm 0.34 m from its reference) would count as lost from
+    t = 0: rejected, naming the field and the threshold that allows it."""
+    with pytest.raises(InputError, match=r"initial.base_position: the run starts 2.000 m .* health.lost_base_error_m"):
+        build(load_scenario("s1-setpoint", ["initial.base_position=[2, 0, 1]"]))
+    build(load_scenario("s1-setpoint", ["initial.base_position=[2, 0, 1]", "health.lost_base_error_m=2.5"]))
+    with pytest.raises(InputError, match=r"initial.joints: .* health.lost_ee_error_m"):
+        build(load_scenario("s1-setpoint", ["initial.joints=[0, 0, 0, 0, 0]"]))

@@ -3,6 +3,8 @@
 - Reach: every end-effector waypoint, and the whole quintic path between consecutive waypoints (sampled so that
   consecutive samples are at most ``PATH_STEP_M`` apart), must be reachable by the true arm with its joints
   inside their limits less the controller's margin (bounded inverse kinematics, continued along the path).
+- Start: the initial base position and end effector within the ``health`` lost thresholds of the reference at
+  t = 0 (a run must not start lost).
 - Hover: at the start posture and at the posture found for every waypoint and path sample, the true robot's
   static-hover rotor thrusts must lie inside the thrust range shrunk by ``health.hover_margin`` of its width at
   each end, and the static joint torques inside (1 - hover_margin) of their limits.
@@ -143,3 +145,19 @@ def check_hover(scenario: Scenario, robot: RobotDescription, model: ControllerMo
             raise InputError(
                 f"joint '{joint}' cannot hold the arm at {posture.where}: it needs {abs(torques[over][0]):.3f} N m, "
                 f"above {torque_limit[over][0]:.3f} N m (its effort limit less health.hover_margin = {margin:g})")
+
+
+def check_start(scenario: Scenario, arm: ControllerModel, q0: np.ndarray, reference: TaskReference) -> None:
+    """The run must not start lost: the initial base position and end effector (at ``q0``) within the ``health``
+    lost thresholds of the reference at t = 0."""
+    health = scenario.health
+    base_ref, ee_ref = reference.base.evaluate(0.0)[0], reference.ee.evaluate(0.0)[0]
+    ee_start = arm.arm_kinematics(q0, np.zeros_like(q0))[0]
+    for what, offset, threshold, field in (
+        ("initial.base_position", np.linalg.norm(np.asarray(scenario.initial.base_position) - base_ref),
+         health.lost_base_error_m, "health.lost_base_error_m"),
+        ("initial.joints", np.linalg.norm(ee_start - ee_ref), health.lost_ee_error_m, "health.lost_ee_error_m"),
+    ):
+        if offset > threshold:
+            raise InputError(f"{what}: the run starts {offset:.3f} m from its reference, more than {field} = "
+                             f"{threshold} m, so it would count as lost from the start; start closer or raise {field}")

@@ -33,7 +33,7 @@ from aeroarm.robot.description import RobotDescription
 from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
 from aeroarm.sim.health import TrackingMonitor
-from aeroarm.sim.preflight import Posture, check_hover, reachable_postures
+from aeroarm.sim.preflight import Posture, check_hover, check_start, reachable_postures
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
 from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
@@ -44,12 +44,10 @@ MAX_RATE = 1e3
 JUMP_TOLERANCE_M = 1e-2
 """Allowed gap [m] between a tick's base displacement and its trapezoidal velocity integral (plus 5 %)."""
 
-STATUSES = ("ok", "lost", "diverged", "failed")
-
-
 @dataclass
 class RunLog:
-    """A run's outcome: status and cause, wall time, per-step controller timings and the :class:`StepLog`."""
+    """A run's outcome: ``status`` ("ok", "lost", "diverged" or "failed") and its ``cause`` ("t = ... s: why"),
+    wall time, per-step controller timings and the :class:`StepLog`."""
 
     steps: StepLog
     status: str = "ok"
@@ -139,6 +137,7 @@ def build(scenario: Scenario) -> Setup:
     arm = ControllerModel(truth)
     ee_home, _, _ = arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
     reference = scenario.reference.build(ee_home)
+    check_start(scenario, arm, q0, reference)
     postures = reachable_postures(scenario, truth, arm, ee_home, reference)
     check_hover(scenario, truth, arm, [Posture("the start posture (initial.joints)", q0), *postures])
     state = RobotState(
