@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 from aeroarm.control.tasks.yaw_vector import MAX_PULL_RAD, pulled_target
-from aeroarm.conventions import rot_z, wrap_angle
+from aeroarm.conventions import wrap_angle
 from aeroarm.errors import InputError
+from aeroarm.io.log import read_log
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.model.inverse_kinematics import closest_configuration
 from aeroarm.plant.mujoco_plant import MujocoPlant
@@ -204,20 +205,20 @@ def test_pulled_yaw_target_is_the_paper_law_up_to_90_degrees_and_never_vanishes_
             assert np.sign(pull) == -np.sign(error)
 
 
-def test_a_yaw_step_of_pi_converges() -> None:
+def test_a_yaw_step_of_pi_converges(tmp_path: Path) -> None:
     """Reference yaw pi from the start, the vehicle at yaw 0: the paper's pull is zero there; with the pull held at
     its 90-degree value beyond, the vehicle turns and settles, the base held."""
-    scenario = load_scenario("s1-setpoint", ["reference.yaw.start=3.141592653589793", "reference.yaw.segments=[]",
-                                             "duration_s=12"])
-    log = run(scenario)
-    metrics = compute_metrics(scenario, build(scenario).truth, log)
+    out = tmp_path / "run"
+    result = run_cli("run", "s1-setpoint", "--set", "reference.yaw.start=3.141592653589793", "--set",
+                     "reference.yaw.segments=[]", "--set", "duration_s=12", "--out", str(out), "--json")
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads(result.stdout.strip().splitlines()[-1])
     assert metrics["status"] == "ok"
     assert metrics["final_yaw_error_rad"] < 0.01
     assert metrics["final_base_error_m"] < 0.01
-    rotation = log.arrays["rotation"]
+    rotation = read_log(out / "log.h5", ["rotation"])["rotation"]
     yaw = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
-    assert abs(wrap_angle(np.pi - yaw[len(yaw) // 4])) < np.pi - 0.5  # it really turned, early on
-    assert np.allclose(rot_z(0.0), rotation[0])
+    assert abs(yaw[0]) < 1e-9 and abs(wrap_angle(np.pi - yaw[len(yaw) // 4])) < np.pi - 0.5  # turned early on
 
 
 def test_a_run_may_not_start_lost() -> None:
