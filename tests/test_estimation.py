@@ -1,10 +1,11 @@
-"""Navigation filter (velocity-aided attitude observer + position/velocity CF): METHODS.md §1 T1.1-T1.4.
+"""Navigation filter (velocity-aided attitude observer + position/velocity CF): docs/estimation.md#verification
+(T1.1-T1.4).
 
 Sensors are the MATLAB-semantics models of :mod:`aeroarm.sensors` with the paper's parameters, fed with
 exact kinematics. Error metrics: roll/pitch = the x and y components of so3_log(R^T R_hat) (body frame), each
 axis's RMS checked (the larger of the two is reported); yaw = wrapped yaw(R_hat) - yaw(R); horizontal position
-per world axis (x, y). These per-axis definitions reproduce the METHODS.md §1.3 table (e.g. gravity-only
-36 mrad / 25 cm).
+per world axis (x, y). These per-axis definitions reproduce the table of docs/estimation.md#expected-accuracy
+(e.g. gravity-only 36 mrad / 25 cm).
 """
 
 from __future__ import annotations
@@ -232,7 +233,7 @@ def test_determinism(hover_traj: Trajectory) -> None:
 
 def test_outputs_and_free_fall_guard() -> None:
     """Pure inertial prediction is exact for constant inputs; omega_hat = w_m - b_hat; R_hat stays orthonormal;
-    a_m ~ 0 (free fall) skips the attitude innovation (|a_m| guard, METHODS.md §1 pitfall 5)."""
+    a_m ~ 0 (free fall) skips the attitude innovation (|a_m| guard, docs/estimation.md#normalise-the-innovation)."""
     nav = NavigationFilter(
         EstimatorConfig(), IMU_RATE, GNSS_RATE, np.eye(3), np.zeros(3), np.zeros(3), gyro_bias0=[0.01, 0.0, 0.0]
     )

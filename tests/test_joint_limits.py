@@ -1,4 +1,4 @@
-"""Joint position limits as acceleration rows (METHODS.md §3, tests T3.1 and T3.2)."""
+"""Joint position limits as acceleration rows (docs/controller.md#joint-position-limit-rows, tests T3.1 and T3.2)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ DT = 0.005
 A = 40.0
 Q_MAX = np.pi / 4
 PHYSICAL_MIN_OVERSHOOT_DQ9 = 9.0**2 / (2 * A) - Q_MAX  # 0.2271 rad: braking at -A from the start
-# Default robot (DESIGN.md §3): joints 1 and 4 are +-pi (continuous), the others are bounded.
+# Default robot (docs/robot.md#default-robot): joints 1 and 4 are +-pi (continuous), the others are bounded.
 ROBOT_Q_MAX = np.array([np.pi, np.pi / 2, np.pi / 4, np.pi, np.pi / 3])
 
 BoundsFn = Callable[[float, float], tuple[float, float]]
@@ -35,7 +35,7 @@ def _single_joint(**options: float | bool | None) -> BoundsFn:
 
 
 def _taylor(q: float, dq: float) -> tuple[float, float]:
-    """METHODS.md §3.2, the unsafe one-step reference (test only)."""
+    """docs/controller.md#one-step-taylor-bound, the unsafe one-step reference (test only)."""
     return 2 * (-Q_MAX - q - DT * dq) / DT**2, 2 * (Q_MAX - q - DT * dq) / DT**2
 
 

@@ -1,4 +1,4 @@
-"""Controller model (Pinocchio, paper nu) against the MuJoCo plant and against the math (METHODS.md §5.3)."""
+"""Controller model (Pinocchio, paper nu) against the MuJoCo plant and against the math (docs/model.md)."""
 
 from __future__ import annotations
 

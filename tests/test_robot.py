@@ -1,4 +1,4 @@
-"""Robot description, perturbation and allocation (METHODS.md §7, T7.1, T7.3)."""
+"""Robot description, perturbation and allocation (docs/robot.md#verification: T7.1, T7.3)."""
 
 from __future__ import annotations
 

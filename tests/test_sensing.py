@@ -44,7 +44,7 @@ def test_s3_closed_loop_on_estimates(profile: str) -> None:
 
 
 def test_gravity_reference_is_at_least_five_times_worse_in_attitude() -> None:
-    """Same run, attitude reference a_I = g e3 (Mahony) instead of the GNSS-aided one (METHODS.md §1)."""
+    """Same run, attitude reference a_I = g e3 (Mahony) instead of the GNSS-aided one (docs/estimation.md#idea)."""
     common = ["controller.profile=tuned", "duration_s=15"]
     aided, _ = simulate(common)
     gravity, _ = simulate([*common, "sensing.estimator.reference=gravity"])

@@ -1,4 +1,5 @@
-"""Sensor models against MATLAB semantics and theory: METHODS.md §2 T2.1-T2.4, §2.5, config validation."""
+"""Sensor models against MATLAB semantics and theory: docs/sensing.md#verification (T2.1-T2.4), encoders and the
+joint-velocity filter, config validation."""
 
 from __future__ import annotations
 
@@ -115,7 +116,8 @@ def test_t23_resolution_and_saturation() -> None:
 
 
 def test_frames_accel_sign_and_body_rate() -> None:
-    """Noise-free IMU: accel = -R^T (pddot + g e3) (MATLAB sign), gyro = omega_B unrotated (pitfall 6)."""
+    """Noise-free IMU: accel = -R^T (pddot + g e3) (MATLAB sign), gyro = omega_B unrotated
+    (docs/sensing.md#orientation-and-rate-inputs)."""
     imu = IMU(_noise_free_imu_config(), np.random.default_rng(0))
     r = rpy_to_matrix([0.3, -0.2, 1.1])
     omega, pddot = np.array([0.1, -0.4, 0.7]), np.array([0.5, -1.0, 2.0])
@@ -156,7 +158,7 @@ def test_imu_determinism_and_sequence_equals_steps() -> None:
 
 
 def test_random_walk_variance_grows_linearly() -> None:
-    """RandomWalk K: cumulative sum with step std K / sqrt(Fs/2) (double-sided), METHODS.md §2.3."""
+    """RandomWalk K: cumulative sum with step std K / sqrt(Fs/2) (double-sided), docs/sensing.md#noise-terms."""
     k_rw, n_steps, n_runs = 1e-3, 400, 300
     quiet = dict(noise_density=0.0, bias_instability=0.0, resolution=0.0)
     cfg = IMUConfig(gyroscope=GyroscopeParams(**quiet, random_walk=k_rw))

@@ -142,7 +142,7 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64]:
 
 
 def velocity_transform(r: ArrayLike, n_joints: int) -> Matrix:
-    """T = blkdiag(R, I3, I_n) with nu = T v_pin (METHODS.md §5.3).
+    """T = blkdiag(R, I3, I_n) with nu = T v_pin (docs/model.md#velocity-transform).
 
     Pinocchio's free-flyer velocity is v_pin = [R^T pdot (base); omega_B (base); qdot]; the paper's is
     nu = [pdot (world); omega_B (base); qdot].
@@ -153,7 +153,7 @@ def velocity_transform(r: ArrayLike, n_joints: int) -> Matrix:
 
 
 def velocity_transform_rate(r: ArrayLike, omega_body: ArrayLike, n_joints: int) -> Matrix:
-    """Tdot = blkdiag(R S(omega_B), 0, 0) (METHODS.md §5.3)."""
+    """Tdot = blkdiag(R S(omega_B), 0, 0) (docs/model.md#velocity-transform)."""
     td = np.zeros((6 + n_joints, 6 + n_joints))
     td[0:3, 0:3] = np.asarray(r, dtype=float) @ skew(omega_body)
     return td

@@ -62,7 +62,7 @@ class IntegralAction(BaseModel):
     """Passivity-based integral (paper eqs. passivity_L, passivity_dynamics): K = mass_gain M + identity_gain I.
 
     ``saturation`` bounds the integral force L s per coordinate to that fraction of the actuator authority
-    (anti-windup, METHODS.md §8)."""
+    (anti-windup, docs/controller.md#anti-windup-saturation)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     mass_gain: float = Field(10.0, gt=0.0)
@@ -71,7 +71,8 @@ class IntegralAction(BaseModel):
 
 
 class JointLimitRows(BaseModel):
-    """Joint position rows (METHODS.md §3): Del Prete viability (hard), optional exponential barrier."""
+    """Joint position rows (docs/controller.md#joint-position-limit-rows): Del Prete viability (hard), optional
+    exponential barrier."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     margin_rad: float = Field(0.0262, ge=0.0)

@@ -1,4 +1,5 @@
-"""Passivity-based integral action (paper eqs. passivity_L, passivity_dynamics; METHODS.md §5).
+"""Passivity-based integral action (paper eqs. passivity_L, passivity_dynamics;
+docs/controller.md#passivity-based-integral).
 
 s = nu_r - nu with nu_r integrated from the QP's nu_dot_r (after the command is computed); the command uses
 h = C nu + G + L s with L = C + K, K = a M + b I, so u = M nu_dot_r + C nu_r + G + K s. Anti-windup: the

@@ -1,8 +1,9 @@
 """The paper's whole-body controller (Section 3): outer-loop tasks -> QP -> inverse dynamics + integral -> allocation.
 
 Per control step: model terms at the (true or estimated) state; the integral term L s; the task objectives
-and the limit rows, all built on the same h = C nu + G + L s the applied command uses (METHODS.md §4); the QP
-for nu_dot_r; u = M nu_dot_r + h; rotor thrusts F = Ξ⁻¹ P_B u and joint torques S_M u.
+and the limit rows, all built on the same h = C nu + G + L s the applied command uses
+(docs/controller.md#rows-and-command-are-consistent); the QP for nu_dot_r; u = M nu_dot_r + h; rotor thrusts
+F = Ξ⁻¹ P_B u and joint torques S_M u.
 """
 
 from __future__ import annotations

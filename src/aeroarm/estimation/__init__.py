@@ -1,4 +1,5 @@
-"""State estimation: velocity-aided attitude observer and position/velocity complementary filter (METHODS.md §1)."""
+"""State estimation: velocity-aided attitude observer and position/velocity complementary filter
+(docs/estimation.md)."""
 
 from aeroarm.estimation.attitude import (
     ACCEL_NORM_GUARD,

@@ -1,13 +1,15 @@
 """Velocity-aided (Hua-type) attitude observer with gyro-bias estimation, and the navigation filter that
-couples it to the position/velocity complementary filter (METHODS.md §1.2 (1a)-(1f), §1.3).
+couples it to the position/velocity complementary filter (docs/estimation.md, equations (1a)-(1f) and
+"Discrete multi-rate implementation").
 
 Frames: world ENU (z up), base FLU; R maps base to world. Inputs are the IMU readings of
-:class:`aeroarm.sensors.IMU` (accelerometer in MATLAB sign, flipped here: ``a_m = -y``, METHODS.md §1 pitfall
-1) and GNSS fixes in local ENU.
+:class:`aeroarm.sensors.IMU` (accelerometer in MATLAB sign, flipped here: ``a_m = -y``,
+docs/estimation.md#accelerometer-sign) and GNSS fixes in local ENU.
 
-Yaw is unobservable with a 6-axis IMU and a single-antenna GNSS (METHODS.md §1 pitfall 2): one vector pair
-(a_m, a_I_hat) fixes only roll and pitch. Initialise ``R_hat`` from the true initial attitude (what the paper
-appears to do) and the position/velocity from the first GNSS fix (pitfall 7); the body-z gyro bias is frozen.
+Yaw is unobservable with a 6-axis IMU and a single-antenna GNSS (docs/estimation.md#yaw-is-unobservable):
+one vector pair (a_m, a_I_hat) fixes only roll and pitch. Initialise ``R_hat`` from the true initial attitude
+(what the paper appears to do) and the position/velocity from the first GNSS fix
+(docs/estimation.md#initialisation); the body-z gyro bias is frozen.
 """
 
 from __future__ import annotations
@@ -23,14 +25,16 @@ from aeroarm.estimation.position import PositionVelocityFilter
 from aeroarm.sensors.imu import specific_force
 
 ACCEL_NORM_GUARD: float = 1e-3
-"""Below this norm [m/s^2] of a_m or a_I_hat the attitude innovation is skipped (METHODS.md §1 pitfall 5)."""
+"""Below this norm [m/s^2] of a_m or a_I_hat the attitude innovation is skipped
+(docs/estimation.md#normalise-the-innovation)."""
 
 _BIAS_PROJECTION = np.diag([1.0, 1.0, 0.0])
 """Pi of (1b): freezes the body-z gyro bias, unobservable without a heading reference."""
 
 
 class EstimatorConfig(BaseModel):
-    """Gains of the navigation filter (METHODS.md §1.3 defaults) and the attitude reference vector.
+    """Gains of the navigation filter (defaults: docs/estimation.md#gains-and-discrete-stability) and the attitude
+    reference vector.
 
     ``reference="gnss"``: a_I_hat = R_hat (a_m - ba_hat) + delta_v (1e), the velocity-aided observer.
     ``reference="gravity"``: a_I_hat := g e3, the Mahony passive filter (only valid when pddot ~ 0).
@@ -58,12 +62,13 @@ class EstimatorConfig(BaseModel):
 
 
 def check_gain_stability(config: EstimatorConfig, gnss_rate_hz: float) -> None:
-    """The discrete GNSS correction needs k T_G < 1 for every gain (METHODS.md §1.3); ValueError names it."""
+    """The discrete GNSS correction needs k T_G < 1 for every gain; ValueError names it
+    (docs/estimation.md#gains-and-discrete-stability)."""
     for name in ("k_R", "k_v", "k_pv", "k_p", "k_b", "k_ba"):
         if getattr(config, name) / gnss_rate_hz >= 1.0:
             raise ValueError(
                 f"{name} * T_G = {getattr(config, name) / gnss_rate_hz:.3g} >= 1: the discrete GNSS "
-                "correction needs k T_G << 1 (METHODS.md §1.3)"
+                "correction needs k T_G << 1 (docs/estimation.md#gains-and-discrete-stability)"
             )
 
 
@@ -91,7 +96,7 @@ class AttitudeObserver:
         return self._b.copy()
 
     def propagate(self, gyro: ArrayLike, dt: float) -> None:
-        """``R_hat <- R_hat Exp((w_m - b_hat) dt)``; SVD re-orthonormalisation every N ticks (§1.3)."""
+        """``R_hat <- R_hat Exp((w_m - b_hat) dt)``; SVD re-orthonormalisation every N ticks."""
         self._r = self._r @ so3_exp((np.asarray(gyro, dtype=float) - self._b) * dt)
         self._ticks += 1
         if self._ticks % self._every == 0:
@@ -118,7 +123,8 @@ class AttitudeObserver:
 
 
 class NavigationFilter:
-    """Multi-rate navigation filter: predict every IMU tick, correct at every GNSS fix (METHODS.md §1.3).
+    """Multi-rate navigation filter: predict every IMU tick, correct at every GNSS fix
+    (docs/estimation.md#discrete-multi-rate-implementation).
 
     Composes :class:`AttitudeObserver` (R_hat, b_hat) and :class:`PositionVelocityFilter` (p_hat, v_hat), which
     share delta_v through (1e), plus an optional accelerometer bias ba_hat (gain k_ba).
@@ -201,8 +207,8 @@ class NavigationFilter:
         return self._a_m, self._w_m
 
     def update_imu(self, accel_reading: ArrayLike, gyro_reading: ArrayLike) -> None:
-        """Store this sample and advance one IMU period with it (METHODS.md §1.3); the first sample, at t_0,
-        only initialises.
+        """Store this sample and advance one IMU period with it
+        (docs/estimation.md#discrete-multi-rate-implementation); the first sample, at t_0, only initialises.
 
         Args:
             accel_reading: accelerometer output in MATLAB sign, -(specific force) [m/s^2, body].
@@ -211,7 +217,7 @@ class NavigationFilter:
         first = self._a_m is None
         self._a_m = specific_force(accel_reading)
         self._w_m = np.array(gyro_reading, dtype=float)
-        if not first:  # in METHODS.md §1.3's order: attitude first, then the acceleration in the world
+        if not first:  # attitude first, then the acceleration in the world (docs/estimation.md)
             self.attitude.propagate(self._w_m, self.dt)
             a_w = self.attitude.rotation @ (self._a_m - self._ba) - GRAVITY * E3
             self.translation.propagate(a_w, self.dt)

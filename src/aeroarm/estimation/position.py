@@ -1,4 +1,5 @@
-"""Position/velocity complementary filter, world ENU (METHODS.md §1.2 (1c)-(1d), §1.3, §1.4).
+"""Position/velocity complementary filter, world ENU (equations (1c)-(1d) and
+docs/estimation.md#position-and-velocity-filter).
 
 Third-order filter with IMU input: it integrates the world acceleration between GNSS fixes and applies the
 sample-and-correct GNSS update once per fix. The attitude observer shares its ``delta_v`` (1e).
@@ -20,13 +21,15 @@ class GnssInnovation(NamedTuple):
     position_error: Vector
     """e_p = p_G - p_hat [m] (before the correction)."""
     velocity_correction: Vector
-    """delta_v = k_v e_v + k_pv e_p [m/s^2] (before the correction), METHODS.md §1.2."""
+    """delta_v = k_v e_v + k_pv e_p [m/s^2] (before the correction), (1d) of
+    docs/estimation.md#continuous-time-equations."""
 
 
 class PositionVelocityFilter:
     """States p_hat [m] and v_hat [m/s] of the base, world ENU.
 
-    Error dynamics ``s^2 + (k_p + k_v) s + (k_p k_v + k_pv)`` (METHODS.md §1.3); gains in 1/s or 1/s^2.
+    Error dynamics ``s^2 + (k_p + k_v) s + (k_p k_v + k_pv)``
+    (docs/estimation.md#gains-and-discrete-stability); gains in 1/s or 1/s^2.
     """
 
     def __init__(self, k_p: float, k_v: float, k_pv: float, position0: ArrayLike, velocity0: ArrayLike) -> None:
@@ -55,7 +58,8 @@ class PositionVelocityFilter:
     def correct(self, position_fix: ArrayLike, velocity_fix: ArrayLike, period: float) -> GnssInnovation:
         """Sample-and-correct with one time-aligned GNSS fix (p_G [m], v_G [m/s]); ``period`` T_G [s].
 
-        ``v_hat += T_G delta_v``; ``p_hat += T_G k_p e_p`` (METHODS.md §1.3).
+        ``v_hat += T_G delta_v``; ``p_hat += T_G k_p e_p``
+        (docs/estimation.md#discrete-multi-rate-implementation).
         """
         e_p = np.asarray(position_fix, dtype=float) - self._p
         e_v = np.asarray(velocity_fix, dtype=float) - self._v

@@ -1,8 +1,8 @@
-"""The controller's model: M, C, G and the task kinematics, all in the paper's nu (METHODS.md §5.3).
+"""The controller's model: M, C, G and the task kinematics, all in the paper's nu (docs/model.md).
 
 Pinocchio's free-flyer velocity is v_pin = T^T nu with T = blkdiag(R, I3, I_n). Then
-M' = T M_pin T^T, C' = T C_pin T^T + T M_pin Tdot^T, G' = T g_pin (METHODS.md §5.3), and C' satisfies
-M'dot = C' + C'^T. The constant Pinocchio models live in :class:`ControllerModel`; each call to
+M' = T M_pin T^T, C' = T C_pin T^T + T M_pin Tdot^T, G' = T g_pin (docs/model.md#velocity-transform), and C'
+satisfies M'dot = C' + C'^T. The constant Pinocchio models live in :class:`ControllerModel`; each call to
 :meth:`ControllerModel.evaluate` fills the model's own working data and returns a fresh :class:`ModelTerms`.
 """
 

@@ -1,8 +1,8 @@
 """Task references of the paper's outer loop: base position, yaw (and its vector X_psi,d), end effector.
 
-Frames and units (DESIGN.md §2): base position ``p_B,d`` in the world frame (ENU) [m]; yaw ``psi_d``
-[rad] about world z, not wrapped (a continuous angle; wrap only errors); end-effector position
-``p_E,d^B`` in the base frame (FLU) [m]. Derivatives are per s and per s^2.
+Frames and units (docs/conventions.md#task-references): base position ``p_B,d`` in the world frame (ENU)
+[m]; yaw ``psi_d`` [rad] about world z, not wrapped (a continuous angle; wrap only errors); end-effector
+position ``p_E,d^B`` in the base frame (FLU) [m]. Derivatives are per s and per s^2.
 
 Yaw vector (paper, "Outer-Loop Trajectory Controller"): ``X_psi = R^T e1`` is the world x axis expressed
 in the base frame (``R`` maps base to world). The reference takes ``R_d = Rz(psi_d)`` (yaw only, desired

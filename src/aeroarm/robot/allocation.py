@@ -1,4 +1,5 @@
-"""Rotor allocation Ξ: rotor thrusts F to collective thrust and body torques (METHODS.md §7, paper eq. 9).
+"""Rotor allocation Ξ: rotor thrusts F to collective thrust and body torques (docs/robot.md#rotors-and-allocation,
+paper eq. 9).
 
 [f_z; tau_x; tau_y; tau_z] = Ξ F, columns [1; y_i; -x_i; -s_i c] for a rotor at (x_i, y_i, z_i) in the base
 frame (FLU) with spin s_i (+1 CCW seen from above) and yaw-moment coefficient c [m]. Thrust acts along +z_B;

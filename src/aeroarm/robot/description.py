@@ -60,7 +60,8 @@ class Rotor:
 
 @dataclass(frozen=True)
 class Airframe:
-    """Rotor geometry and actuator data, plus plant-only effects (METHODS.md §7)."""
+    """Rotor geometry and actuator data, plus plant-only effects (docs/robot.md, "Rotors and allocation" and
+    "Plant-only effects")."""
 
     rotors: tuple[Rotor, ...]
     thrust_min: float

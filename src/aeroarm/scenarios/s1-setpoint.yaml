@@ -1,4 +1,4 @@
-# S1 (DESIGN.md §5): set-point stabilisation under the paper's uncertainty, integral on.
+# S1 (docs/simulation.md#bundled-scenarios): set-point stabilisation under the paper's uncertainty, integral on.
 # Hold the base at (0, 0, 1) m; yaw 0 -> 0.3 rad and the end effector home -> (0.25, 0.05, -0.33) m
 # (base frame), each along a 3 s quintic from the start.
 name: s1-setpoint

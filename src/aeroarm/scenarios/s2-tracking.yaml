@@ -1,4 +1,4 @@
-# S2 (DESIGN.md §5): multi-set-point tracking under the paper's uncertainty, integral on.
+# S2 (docs/simulation.md#bundled-scenarios): multi-set-point tracking under the paper's uncertainty, integral on.
 # Positions in m (base: world frame; end effector: base frame), yaw in rad, times in s.
 name: s2-tracking
 duration_s: 40.0

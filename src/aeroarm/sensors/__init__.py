@@ -1,4 +1,4 @@
-"""Sensor models: MATLAB-style IMU and GNSS, joint encoders and the joint-velocity filter (METHODS.md §2)."""
+"""Sensor models: MATLAB-style IMU and GNSS, joint encoders and the joint-velocity filter (docs/sensing.md)."""
 
 from aeroarm.sensors.config import (
     AccelerometerParams,

@@ -2,7 +2,8 @@
 
 Defaults are the paper's sensor set: TDK ICM-42688-P IMU (paper table ``tab:imu_params``), u-blox ZED-F9P
 RTK-GNSS at 10 Hz, 12-bit absolute joint encoders. Property names follow MATLAB's ``accelparams``,
-``gyroparams`` and ``gpsSensor`` (METHODS.md §2.2, §2.4) in snake case. SI units throughout.
+``gyroparams`` and ``gpsSensor`` (docs/sensing.md#paper-parameters, docs/sensing.md#gnss) in snake case.
+SI units throughout.
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ class TriadParams(BaseModel):
 
 
 class AccelerometerParams(TriadParams):
-    """Accelerometer triad [m/s^2]; defaults: paper table (ICM-42688-P, METHODS.md §2.2)."""
+    """Accelerometer triad [m/s^2]; defaults: paper table (ICM-42688-P, docs/sensing.md#paper-parameters)."""
 
     measurement_range: float = Field(default=156.9064, gt=0.0, allow_inf_nan=True)
     resolution: float = Field(default=0.004787, ge=0.0)
@@ -58,7 +59,7 @@ class AccelerometerParams(TriadParams):
 
 
 class GyroscopeParams(TriadParams):
-    """Gyroscope triad [rad/s]; defaults: paper table (ICM-42688-P, METHODS.md §2.2)."""
+    """Gyroscope triad [rad/s]; defaults: paper table (ICM-42688-P, docs/sensing.md#paper-parameters)."""
 
     measurement_range: float = Field(default=34.9066, gt=0.0, allow_inf_nan=True)
     resolution: float = Field(default=0.001065, ge=0.0)
@@ -83,7 +84,7 @@ class IMUConfig(BaseModel):
 class GNSSConfig(BaseModel):
     """GNSS receiver (MATLAB ``gpsSensor``, local ENU output); defaults: the paper's RTK-GNSS.
 
-    ``model="matlab"``: Gauss-Markov position error and speed/course velocity error (METHODS.md §2.4).
+    ``model="matlab"``: Gauss-Markov position error and speed/course velocity error (docs/sensing.md#gnss).
     ``model="gaussian"``: white position and velocity noise with the same standard deviations.
     """
 
@@ -106,7 +107,8 @@ class EncoderConfig(BaseModel):
 
 
 class JointVelocityFilterConfig(BaseModel):
-    """First-order low-pass after the finite difference (METHODS.md §2.5); 0 means no filtering."""
+    """First-order low-pass after the finite difference (docs/sensing.md#joint-encoders-and-velocity-filter); 0 means
+    no filtering."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
@@ -120,7 +122,8 @@ def is_integer_ratio(numerator: float, denominator: float) -> bool:
 
 
 def check_rates(imu: IMUConfig, gnss: GNSSConfig, control_rate_hz: float) -> None:
-    """Check the multi-rate schedule (DESIGN.md §4); raise ValueError naming the offending field.
+    """Check the multi-rate schedule (docs/simulation.md#rates-and-schedule); raise ValueError naming the
+    offending field.
 
     The estimator applies a GNSS correction every ``imu.rate_hz / gnss.rate_hz`` IMU ticks, so that ratio must
     be an integer; the controller reads the latest estimate, so the IMU and control rates must be integer

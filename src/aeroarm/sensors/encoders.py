@@ -1,4 +1,4 @@
-"""Joint encoders and the joint-velocity filter (METHODS.md §2.5).
+"""Joint encoders and the joint-velocity filter (docs/sensing.md#joint-encoders-and-velocity-filter).
 
 Angles in rad, velocities in rad/s, one entry per joint.
 """
@@ -14,7 +14,7 @@ from aeroarm.sensors.config import EncoderConfig, JointVelocityFilterConfig
 
 
 def quantize(x: ArrayLike, step: float) -> NDArray[np.float64]:
-    """``step * round(x / step)`` with round-half-away-from-zero (MATLAB ``round``; METHODS.md §2 pitfall 4).
+    """``step * round(x / step)`` with round-half-away-from-zero (MATLAB ``round``; docs/sensing.md#rounding).
 
     ``step == 0`` returns ``x`` unchanged.
     """
@@ -38,7 +38,8 @@ class Encoder:
 
 
 class JointVelocityFilter:
-    """Finite difference of measured angles, then a first-order low-pass (METHODS.md §2.5).
+    """Finite difference of measured angles, then a first-order low-pass
+    (docs/sensing.md#joint-encoders-and-velocity-filter).
 
     ``qd_raw = (q_m,k - q_m,k-1) / dt``; ``qd_f,k = alpha qd_f,k-1 + (1 - alpha) qd_raw``,
     ``alpha = exp(-dt / tau_f)`` (``tau_f = 0`` gives the raw difference). The first sample only initialises

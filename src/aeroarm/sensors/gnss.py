@@ -1,4 +1,4 @@
-"""GNSS receiver with MATLAB ``gpsSensor`` semantics, local ENU output (METHODS.md §2.4).
+"""GNSS receiver with MATLAB ``gpsSensor`` semantics, local ENU output (docs/sensing.md#gnss).
 
 Positions in m and velocities in m/s, world ENU (x East, y North, z Up). The receiver can simulate a batch of
 independent receivers at once (``batch_size``), for ensemble statistics.

@@ -1,9 +1,10 @@
-"""6-axis IMU with MATLAB ``imuSensor`` semantics, in numpy (METHODS.md §2.1-§2.3).
+"""6-axis IMU with MATLAB ``imuSensor`` semantics, in numpy (docs/sensing.md#imu).
 
 Frames: world ENU (z up), base/sensor FLU (sensor axes aligned with the base axes). The accelerometer output
 keeps MATLAB's sign, i.e. **minus** the specific force: a level IMU at rest reads ``[0, 0, -9.81]`` m/s^2.
-Use :func:`specific_force` to get the physical specific force ``a_m`` an estimator needs (METHODS.md §1
-pitfall 1). Not modelled (zero in the paper's table): temperature terms and the gyroscope's acceleration bias.
+Use :func:`specific_force` to get the physical specific force ``a_m`` an estimator needs
+(docs/sensing.md#accelerometer-sign). Not modelled (zero in the paper's table): temperature terms and the
+gyroscope's acceleration bias.
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ def specific_force(accel_reading: ArrayLike) -> NDArray[np.float64]:
 class _Triad:
     """One sensor triad: bulk model, bias instability (IIR), white noise, random walk, saturation, quantisation.
 
-    Stateful across calls (filter and random-walk states start at zero, never reset), METHODS.md §2.1.
+    Stateful across calls (filter and random-walk states start at zero, never reset),
+    docs/sensing.md#per-sample-algorithm.
     """
 
     def __init__(self, params: TriadParams, rate_hz: float) -> None:
@@ -76,7 +78,7 @@ class _Triad:
         self._rw_state = random_walk[-1].copy()
         y = y + random_walk
         if math.isfinite(self._range):
-            y = np.clip(y, -self._range, self._range)  # saturate first (METHODS.md §2.3) ...
+            y = np.clip(y, -self._range, self._range)  # saturate first (docs/sensing.md#noise-terms) ...
         return quantize(y, self._resolution)  # ... then quantise
 
 
@@ -123,7 +125,7 @@ class IMU:
         Args:
             rotations: (T, 3, 3) base-to-world rotations R.
             angular_velocities_body: (T, 3) base angular velocity omega_B in the base frame [rad/s]; fed to
-                the gyro model directly (METHODS.md §1 pitfall 6: never rotate it twice).
+                the gyro model directly (docs/sensing.md#orientation-and-rate-inputs: never rotate it twice).
             linear_accelerations_world: (T, 3) acceleration pddot_B of the base origin (CoM), world [m/s^2].
             angular_accelerations_body: (T, 3) omegadot_B, base frame [rad/s^2]; only matters with a nonzero
                 mount offset r, where the accelerometer sees pddot_B + R (omegadot x r + omega x (omega x r)).

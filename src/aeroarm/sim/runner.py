@@ -137,8 +137,8 @@ def build(scenario: Scenario) -> Setup:
     arm = ControllerModel(truth)
     ee_home, _, _ = arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
     reference = scenario.reference.build(ee_home)
-    check_start(scenario, arm, q0, reference)
     postures = reachable_postures(scenario, truth, arm, ee_home, reference)
+    check_start(scenario, arm, q0, reference)
     check_hover(scenario, truth, arm, [Posture("the start posture (initial.joints)", q0), *postures])
     state = RobotState(
         np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0

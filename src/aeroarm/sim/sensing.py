@@ -1,12 +1,13 @@
 """Sensors and estimators in the loop (paper Section 4, S3): the true plant state goes into the IMU, GNSS and
 encoder models; the navigation filter and the joint-velocity filter turn their readings into the state the
-controller sees (METHODS.md §1-§2).
+controller sees (docs/sensing.md, docs/estimation.md).
 
-Schedule (DESIGN.md §4): IMU ticks at ``imu.rate_hz`` carry a GNSS fix every ``imu.rate_hz / gnss.rate_hz``
-ticks (sample-and-correct, time-aligned); encoders are read at the control rate. The IMU sits at the base origin
-(the base CoM on the default robot) plus ``imu.mount_position``; the GNSS antenna at the base origin.
-Initialisation (METHODS.md §1 pitfall 7): attitude from the true initial state (yaw is unobservable with a
-6-axis IMU and one antenna), position and velocity from the first GNSS fix, gyro bias zero.
+Schedule (docs/simulation.md#rates-and-schedule): IMU ticks at ``imu.rate_hz`` carry a GNSS fix every
+``imu.rate_hz / gnss.rate_hz`` ticks (sample-and-correct, time-aligned); encoders are read at the control rate.
+The IMU sits at the base origin (the base CoM on the default robot) plus ``imu.mount_position``; the GNSS antenna
+at the base origin. Initialisation (docs/estimation.md#initialisation): attitude from the true initial state
+(yaw is unobservable with a 6-axis IMU and one antenna), position and velocity from the first GNSS fix, gyro
+bias zero.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ from aeroarm.state import RobotState
 
 
 class SensingConfig(BaseModel):
-    """Sensor and estimator parameters (defaults: the paper's, METHODS.md §1.3 and §2.2).
+    """Sensor and estimator parameters (defaults: the paper's, docs/estimation.md#gains-and-discrete-stability and
+    docs/sensing.md#paper-parameters).
 
     ``enabled`` simulates the sensors and estimators and logs the estimate; ``controller_input`` says which
     state the controller reads (``estimate`` closes the loop through the sensors).

@@ -1,15 +1,16 @@
-"""Joint position limits as bounds on the joint accelerations (METHODS.md §3).
+"""Joint position limits as bounds on the joint accelerations (docs/controller.md#joint-position-limit-rows).
 
 For each constrained joint i the limit yields ``lb_i <= ddq_i <= ub_i`` from the current joint angle
 ``q`` [rad] and rate ``dq`` [rad/s]; as QP rows on nu_dot = [pddot_B (world); omega_dot_B (base);
-ddq] these are ``[S; -S] nu_dot <= [ub; -lb]`` (METHODS.md §3, A_q and b_q).
+ddq] these are ``[S; -S] nu_dot <= [ub; -lb]``.
 
 Two constructions, usable alone or together (then the tighter of the two on each side):
 
-* Del Prete 2018 position + viability bounds (§3.3), the hard safety rows: the joint must stay inside
-  the limits over a horizon ``Delta`` under constant acceleration and must still be able to stop with
-  the braking acceleration ``A`` afterwards.
-* The exponential (Grönwall-type) barrier with lambda1 = lambda2 = lambda (§3.1):
+* Del Prete 2018 position + viability bounds (docs/controller.md#del-prete-bounds), the hard safety
+  rows: the joint must stay inside the limits over a horizon ``Delta`` under constant acceleration and
+  must still be able to stop with the braking acceleration ``A`` afterwards.
+* The exponential (Grönwall-type) barrier with lambda1 = lambda2 = lambda
+  (docs/controller.md#exponential-barrier):
   ``ddq <= lambda^2 (q_max - q) - 2 lambda dq`` and ``ddq >= -lambda^2 (q - q_min) - 2 lambda dq``.
 """
 
@@ -24,7 +25,8 @@ AccelerationBounds = tuple[NDArray[np.float64], NDArray[np.float64]]
 """(lb, ub) on the joint accelerations [rad/s^2]."""
 
 DEFAULT_MARGIN: float = float(np.deg2rad(1.5))
-"""Default margin on q_min/q_max: 1.5 deg = 0.0262 rad (METHODS.md §3.4 recommends 1-2 deg)."""
+"""Default margin on q_min/q_max: 1.5 deg = 0.0262 rad (1-2 deg recommended,
+docs/controller.md#margins-continuous-joints-and-conflicts)."""
 
 CONTINUOUS_RANGE_TOLERANCE: float = 1e-6
 """A joint with q_max - q_min >= 2 pi - this [rad] is treated as continuous."""
@@ -38,13 +40,13 @@ def del_prete_bounds(
     horizon: float,
     braking_acceleration: ArrayLike,
 ) -> AccelerationBounds:
-    """Del Prete's position and viability acceleration bounds (METHODS.md §3.3), element-wise.
+    """Del Prete's position and viability acceleration bounds, element-wise (docs/controller.md#del-prete-bounds).
 
     ``horizon`` is Delta [s]; ``braking_acceleration`` [rad/s^2] is the deceleration assumed in the
-    viability condition (pass the already de-rated value, e.g. 0.8 A). The optional velocity and
-    +-A acceleration bounds of §3.3 are not included (they belong to other limits). No conflict
-    resolution: in a non-viable state the result may have ``lb > ub``. Where §3.3 would divide by a
-    zero or negative distance to the limit (joint at or beyond it, moving towards it), the plain
+    viability condition (pass the already de-rated value, e.g. 0.8 A). TSID's optional velocity and
+    +-A acceleration bounds are not included (they belong to other limits). No conflict
+    resolution: in a non-viable state the result may have ``lb > ub``. Where the stop-at-the-limit term
+    would divide by a zero or negative distance to the limit (joint at or beyond it, moving towards it), the plain
     position bound ``ub_q3`` (``lb_q3``) is used: it brings the joint back inside within the horizon.
     (TSID uses ``-A`` at the limit and, through the sign of the division, ``m`` beyond it.)
     """
@@ -52,7 +54,7 @@ def del_prete_bounds(
         np.asarray(x, dtype=float) for x in (q, dq, q_min, q_max, braking_acceleration)
     )
     d = float(horizon)
-    stop_in_horizon = -dq / d  # m in §3.3
+    stop_in_horizon = -dq / d  # m in docs/controller.md#del-prete-bounds
     to_upper = q_max - q
     to_lower = q - q_min
 
@@ -92,7 +94,8 @@ def del_prete_bounds(
 def barrier_bounds(
     q: ArrayLike, dq: ArrayLike, q_min: ArrayLike, q_max: ArrayLike, gain: float
 ) -> AccelerationBounds:
-    """Exponential barrier bounds with lambda1 = lambda2 = ``gain`` [1/s] (METHODS.md §3.1), element-wise.
+    """Exponential barrier bounds with lambda1 = lambda2 = ``gain`` [1/s], element-wise
+    (docs/controller.md#exponential-barrier).
 
     Exact in continuous time only: keep ``gain * dt <= 0.1``; its admissible initial set is
     ``dq <= gain (q_max - q)`` and ``dq >= -gain (q - q_min)``.
@@ -117,17 +120,18 @@ def resolve_conflicts(lb: ArrayLike, ub: ArrayLike) -> AccelerationBounds:
 
 
 class JointPositionLimit:
-    """Joint position limit as acceleration rows ``G @ nu_dot <= h`` (METHODS.md §3).
+    """Joint position limit as acceleration rows ``G @ nu_dot <= h`` (docs/controller.md#joint-position-limit-rows).
 
     Args:
         q_min, q_max: joint limits [rad], one per joint (length n_joints).
         dt: control period [s]; the default horizon is ``2 dt`` (TSID's default).
         braking_acceleration: A [rad/s^2], scalar or per joint; must be achievable under the torque limits.
         horizon: Del Prete's Delta [s] (default ``2 dt``).
-        viability_factor: the viability condition uses ``viability_factor * A`` (default 0.8, §3.3).
+        viability_factor: the viability condition uses ``viability_factor * A`` (default 0.8,
+            docs/controller.md#del-prete-bounds).
         margin: the limits become ``[q_min + margin, q_max - margin]`` [rad] (default 1.5 deg).
-        del_prete: include Del Prete's position + viability bounds (§3.3), the hard rows.
-        barrier_gain: lambda [1/s] of the exponential barrier (§3.1); ``None`` (default) leaves it off.
+        del_prete: include Del Prete's position + viability bounds, the hard rows.
+        barrier_gain: lambda [1/s] of the exponential barrier; ``None`` (default) leaves it off.
         skip_continuous: leave out joints whose range is ``>= 2 pi`` (continuous, e.g. a +-pi turret).
         n_base: number of base velocity coordinates before the joints in nu (6 for a free-flying base).
 

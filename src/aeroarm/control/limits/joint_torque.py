@@ -1,4 +1,4 @@
-"""Joint torque bounds -tau_max <= S_M u <= tau_max (METHODS.md §4), 2 n rows."""
+"""Joint torque bounds -tau_max <= S_M u <= tau_max (docs/controller.md#joint-torque-rows), 2 n rows."""
 
 from __future__ import annotations
 

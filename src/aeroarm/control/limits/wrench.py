@@ -1,4 +1,5 @@
-"""The generalised force as an affine function of nu_dot: u = M nu_dot + h, h = C nu + G + L s (METHODS.md §4)."""
+"""The generalised force as an affine function of nu_dot: u = M nu_dot + h, h = C nu + G + L s
+(docs/controller.md#generalised-force-and-actuator-rows)."""
 
 from __future__ import annotations
 

@@ -8,8 +8,8 @@ gains:
   kv_base: [9.5, 9.5, 6.0]
 weights:
   # Yaw-vector task x/y rows 50 -> 1000: the attitude regulariser (W2 = 50, lambda = 10) was as heavy as the
-  # yaw task and acted as a yaw-rate drag (METHODS.md §8). When level these rows act only on yaw; the z row
-  # couples to tilt and stays at 50. Alone: mean |yaw error| 0.091 -> 0.0045 rad.
+  # yaw task and acted as a yaw-rate drag (docs/controller.md#the-regulariser-is-a-velocity-damper). When level
+  # these rows act only on yaw; the z row couples to tilt and stays at 50. Alone: mean |yaw error| 0.091 -> 0.0045 rad.
   yaw: [1000.0, 1000.0, 50.0]
 regularisation:
   # Base-position W2 100 -> 25: with W2 = W1 the regulariser halves the realised base acceleration (feedforward

@@ -1,4 +1,5 @@
-"""Regularisation ||nu_dot + lambda nu||^2_W2 (paper eq. joints_qp): a velocity damper (METHODS.md §8)."""
+"""Regularisation ||nu_dot + lambda nu||^2_W2 (paper eq. joints_qp): a velocity damper
+(docs/controller.md#the-regulariser-is-a-velocity-damper)."""
 
 from __future__ import annotations
 

@@ -1,8 +1,9 @@
-# aeroarm default airframe (DESIGN.md §3). Frames FLU, SI units.
+# aeroarm default airframe (docs/robot.md#default-robot). Frames FLU, SI units.
 urdf: robot.urdf
 base_link: base_link
 end_effector: end_effector
-# PX4 quad-X numbering (METHODS.md §7): 1 front-right CCW, 2 rear-left CCW, 3 front-left CW, 4 rear-right CW.
+# PX4 quad-X numbering (docs/robot.md#quad-x-numbering):
+# 1 front-right CCW, 2 rear-left CCW, 3 front-left CW, 4 rear-right CW.
 rotors:
   - {position: [0.159, -0.159, 0.0], spin: ccw}
   - {position: [-0.159, 0.159, 0.0], spin: ccw}

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- aeroarm default robot (DESIGN.md §3): the paper's quadrotor base and a representative 5-DoF arm.
-     Frames FLU; base_link origin at the quadrotor centre of mass. Link inertias are solid cylinders
+<!-- aeroarm default robot (docs/robot.md#default-robot): the paper's quadrotor base and a representative
+     5-DoF arm. Frames FLU; base_link origin at the quadrotor centre of mass. Link inertias are solid cylinders
      (radius 0.02 m) with products of inertia on links 2, 3 and 5 (5-8 % of the diagonal). -->
 <robot name="aeroarm_default">
   <link name="base_link">
