@@ -132,6 +132,17 @@ def test_missing_file_exit_2(tmp_path: Path) -> None:
         ("health.warn_ee_error_m=0.5", "warn_ee_error_m (0.5 m) must not exceed lost_ee_error_m"),
         ("health.hover_margin=.nan", "health.hover_margin"),
         ("duration_s=0.001", "duration_s (0.001 s) is shorter than one control period"),
+        ("controller.thrust_direction_min_norm=100", "controller.thrust_direction_min_norm"),
+        ("duration_s=true", "duration_s"),
+        ("duration_s='20'", "duration_s"),
+        ("seed=18446744073709551616", "seed"),
+        ("sensing.encoder.bits=2000", "sensing.encoder.bits"),
+        ("controller.weights.base=[1e50, 1, 1]", "controller.weights.base"),
+        ("controller.joint_limits.barrier_gain=1000", "controller.joint_limits.barrier_gain (1000.0 1/s) times"),
+        ("initial.base_position=[1e300, 0, 0]", "initial.base_position"),
+        ("initial.yaw=3.0", "initial.yaw: the run starts"),
+        ("reference.base.segments=[{target: [0, 0, -5], t_start: 1, t_end: 1.5}]",
+         "reference.base: at t = 1.01 s the base reference needs the thrust tilted 180.0 deg"),
     ],
 )
 def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:
@@ -152,7 +163,10 @@ def test_run_writes_outputs_and_json(tmp_path: Path) -> None:
     for key in ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "qp", "violations",
                 "extremes", "wall_time_s", "real_time_factor", "control_step_us"):
         assert key in metrics
-    assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "figures", "log.h5", "metrics.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".aeroarm.json", "config.yaml", "figures", "log.h5",
+                                                      "metrics.json"]
+    assert json.loads((out / ".aeroarm.json").read_text()) == {"kind": "run", "entries": ["config.yaml", "figures",
+                                                                                           "log.h5", "metrics.json"]}
     figures = sorted(p.name for p in (out / "figures").iterdir())
     assert figures == ["base_position.png", "end_effector.png", "joint_angles.png", "joint_torques.png",
                        "rotor_thrusts.png", "yaw.png"]
@@ -249,8 +263,9 @@ def test_out_never_replaces_a_foreign_directory(tmp_path: Path) -> None:
 
 def test_controller_failure_at_the_first_step_is_reported(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    result = run_cli("run", "s1-setpoint", "--set", "controller.thrust_direction_min_norm=100", "--out", str(out),
-                     "--json")
+    # 0.3 m above the reference: the PD asks for -2.7 m/s^2, leaving |pddot* + g e3| = 7.1 m/s^2, below the 9 allowed
+    result = run_cli("run", "s1-setpoint", "--set", "controller.thrust_direction_min_norm=9", "--set",
+                     "initial.base_position=[0, 0, 1.3]", "--out", str(out), "--json")
     assert result.returncode == 1 and "desired thrust direction undefined" in result.stderr
     metrics = json.loads(result.stdout.strip().splitlines()[-1])
     assert metrics["status"] == "failed" and metrics["rmse_base_m"] is None

@@ -9,7 +9,7 @@ import pytest
 
 from aeroarm.conventions import rot_z, so3_exp
 from aeroarm.control.config import ControllerConfig
-from aeroarm.control.qp import DaqpSolver, QuadprogSolver
+from aeroarm.control.qp import DaqpSolver, QPProblem, QuadprogSolver
 from aeroarm.control.wbc import WholeBodyController
 from aeroarm.model import ControllerModel
 from aeroarm.plant import MujocoPlant
@@ -205,3 +205,15 @@ def test_rotor_lag_beyond_the_delay_margin_is_flagged() -> None:
     metrics = compute_metrics(scenario, truth, run(scenario))
     assert metrics["violations"]["joint_position"] > 0
     assert any(w.startswith("joint_position limit exceeded") for w in metrics["warnings"])
+
+
+def test_a_qp_daqp_cannot_set_up_is_a_failed_solve_not_an_exception() -> None:
+    """DAQP raises when it cannot factorise the Hessian (here negative definite): the solver reports a failure,
+    which the controller turns into its fallbacks, and the next solve starts from a fresh workspace."""
+    n = 4
+    box = (np.vstack([np.eye(n), -np.eye(n)]), np.ones(2 * n), ("box",) * (2 * n))
+    solver = DaqpSolver()
+    bad = solver.solve(QPProblem(-np.eye(n), np.ones(n), np.zeros((0, n)), np.zeros(0), *box))
+    assert not bad.ok and bad.x is None and bad.status.startswith("daqp: ")
+    good = solver.solve(QPProblem(np.eye(n), np.ones(n), np.zeros((0, n)), np.zeros(0), *box))
+    assert good.ok and np.allclose(good.x, -np.ones(n))

@@ -42,12 +42,37 @@ def test_tracking_monitor_needs_the_error_above_threshold_for_the_whole_window()
     times = np.arange(0.0, 3.0, dt)
     # above for 0.9 s, one step below, then above for good from t = 1.0 s
     base = np.where((times < 0.9) | (times >= 1.0), 0.6, 0.4)
-    causes = [(t, monitor.update(t, b, 0.0)) for t, b in zip(times, base)]
+    causes = [(t, monitor.update(t, (b, 0.0, 0.0))) for t, b in zip(times, base)]
     first = next((t, c) for t, c in causes if c is not None)
     assert first[0] == pytest.approx(2.0, abs=dt / 2)
     assert "base position error above 0.5 m for 1.0 s since t = 1.000 s" in first[1]
-    ee_monitor = TrackingMonitor(HealthConfig())
-    assert all(ee_monitor.update(t, 0.0, 0.1) is None for t in times)  # below the 0.15 m default
+    quiet = TrackingMonitor(HealthConfig())
+    assert all(quiet.update(t, (0.0, 0.1, 0.9)) is None for t in times)  # below 0.15 m and 1 rad
+    assert quiet.finish() is None
+    yaw = TrackingMonitor(HealthConfig())
+    assert "yaw error above 1.0 rad" in next(c for c in (yaw.update(t, (0.0, 0.0, 1.2)) for t in times) if c)
+
+
+def test_an_error_above_threshold_at_the_end_is_lost() -> None:
+    """Cut short by the end of the run, the window cannot elapse: the end itself is judged."""
+    monitor = TrackingMonitor(HealthConfig())
+    for t in np.arange(0.0, 1.6, 0.005):
+        assert monitor.update(t, (1.9 if t > 1.2 else 0.0, 0.0, 0.0)) is None
+    assert monitor.finish().startswith("tracking lost: base position error above 0.5 m at the end of the run")
+    # 4 m in 1 s, ending with the run: feasible (67 deg of tilt, 50 of the 54 N available), but too fast to follow
+    scenario = load_scenario("s1-setpoint", ["duration_s=1.6",
+                                             "reference.base.segments=[{target: [4, 0, 1], t_start: 0.6, t_end: 1.6}]"])
+    log = run(scenario)
+    assert log.status == "lost" and "at the end of the run" in log.cause and log.cause.startswith("t = 1.600 s")
+
+
+def test_a_vehicle_that_never_turns_is_lost() -> None:
+    """Yaw gains near zero: the base and the arm are fine, but the vehicle never turns to its 3 rad reference."""
+    scenario = load_scenario("s1-setpoint", ["reference.yaw.segments.0.target=3.0", "duration_s=8",
+                                             "controller.gains.kp_yaw=[1e-6, 1e-6, 1e-6]",
+                                             "controller.gains.kv_yaw=[1e-6, 1e-6, 1e-6]"])
+    log = run(scenario)
+    assert log.status == "lost" and "yaw error above 1.0 rad for 1.0 s" in log.cause
 
 
 def test_strong_unmodelled_load_ends_lost_with_exit_1(tmp_path: Path) -> None:
@@ -116,10 +141,10 @@ def test_error_and_saturation_warnings_say_what_and_when() -> None:
     error = np.full(time.size, 0.01)
     error[800:1000] = 0.2  # 4.0 s to 5.0 s
     error[900] = 0.3
-    warning = error_warning("base", time, error, 0.15)
+    warning = error_warning("base position", time, error, 0.15, "m")
     assert warning.startswith("base position error peaked at 0.300 m at t = 4.50 s")
     assert "above 0.15 m for 1.00 s in all, first at t = 4.00 s" in warning
-    assert error_warning("base", time, error, 0.5) is None
+    assert error_warning("base position", time, error, 0.5, "m") is None
     thrusts = np.full((time.size, 4), 5.0)
     thrusts[400:600, 1] = 15.0  # 2.0 s to 3.0 s
     warning = saturation_warning(time, thrusts, 0.0, 15.0, 0.05)
@@ -206,11 +231,13 @@ def test_pulled_yaw_target_is_the_paper_law_up_to_90_degrees_and_never_vanishes_
 
 
 def test_a_yaw_step_of_pi_converges(tmp_path: Path) -> None:
-    """Reference yaw pi from the start, the vehicle at yaw 0: the paper's pull is zero there; with the pull held at
-    its 90-degree value beyond, the vehicle turns and settles, the base held."""
+    """Reference yaw pi from the start, the vehicle at yaw 0 (a deliberate step: the lost threshold is raised, or
+    the start check refuses it): the paper's pull is zero there; with the pull held at its 90-degree value beyond,
+    the vehicle turns and settles, the base held."""
     out = tmp_path / "run"
     result = run_cli("run", "s1-setpoint", "--set", "reference.yaw.start=3.141592653589793", "--set",
-                     "reference.yaw.segments=[]", "--set", "duration_s=12", "--out", str(out), "--json")
+                     "reference.yaw.segments=[]", "--set", "duration_s=12", "--set", "health.lost_yaw_error_rad=3.2",
+                     "--out", str(out), "--json")
     assert result.returncode == 0, result.stderr
     metrics = json.loads(result.stdout.strip().splitlines()[-1])
     assert metrics["status"] == "ok"
@@ -229,3 +256,6 @@ def test_a_run_may_not_start_lost() -> None:
     build(load_scenario("s1-setpoint", ["initial.base_position=[2, 0, 1]", "health.lost_base_error_m=2.5"]))
     with pytest.raises(InputError, match=r"initial.joints: .* health.lost_ee_error_m"):
         build(load_scenario("s1-setpoint", ["initial.joints=[0, 0, 0, 0, 0]"]))
+    with pytest.raises(InputError, match=r"initial.yaw: the run starts 3.142 rad .* health.lost_yaw_error_rad"):
+        build(load_scenario("s1-setpoint", ["reference.yaw.start=3.141592653589793"]))
+

@@ -61,12 +61,15 @@ LOOP = ('<joint name="loop" type="revolute"><parent link="link5"/><child link="l
         ('<link name="link1">', SECOND_PARENT, "link 'link2' is the child of two joints ('extra' and 'shoulder')"),
         ('<link name="end_effector"/>', LOOP, "the URDF must be a tree (no kinematic loops)"),
         ('<link name="end_effector"/>', '<link name="end_effector"/><link name="link3"/>', "'link3' is empty or used"),
+        ('effort="5" velocity="10"', 'effort="5" velocity="-10"', "limit velocity: must be positive"),
+        ('<origin xyz="0 0 -0.15" rpy="0 0 0"/>', '<origin xyz="0 0 -1e300" rpy="0 0 0"/>', "magnitude at most 1e+09"),
+        ('<mass value="0.08"/>', '<mass value="1e-300"/>', "MuJoCo cannot simulate this robot"),
     ],
 )
 def test_bad_urdf_is_one_line_naming_file_and_field(robot_copy: Path, old: str, new: str, expected: str) -> None:
     edit_urdf(robot_copy, old, new)
     line = assert_one_line_error(run_cli("model", "check", str(robot_copy)), expected)
-    assert "robot.urdf" in line
+    assert "robot.urdf" in line or "airframe.yaml" in line  # MuJoCo's verdicts name the robot by its airframe
 
 
 def test_robot_without_actuated_joints_is_rejected(robot_copy: Path) -> None:
@@ -99,6 +102,33 @@ def test_model_check_needs_at_least_one_state(states: str) -> None:
     assert_one_line_error(run_cli("model", "check", "--states", states), "--states", "positive integer")
 
 
+def test_model_check_seed_is_a_non_negative_integer() -> None:
+    assert_one_line_error(run_cli("model", "check", "--seed", "-5"), "--seed", "an integer from 0")
+
+
+def test_airframe_that_is_not_utf8_or_whose_end_effector_no_joint_moves(robot_copy: Path) -> None:
+    airframe = robot_copy / "airframe.yaml"
+    text = airframe.read_text()
+    airframe.write_bytes(text.encode() + b"\n# \xff\xfe\n")
+    assert_one_line_error(run_cli("model", "check", str(robot_copy)), "airframe.yaml", "cannot be read as UTF-8")
+    airframe.write_text(text.replace("end_effector: end_effector", "end_effector: tool"))
+    edit_urdf(robot_copy, '<link name="end_effector"/>', '<link name="end_effector"/><link name="tool"/><joint '
+              'name="tool_mount" type="fixed"><parent link="base_link"/><child link="tool"/></joint>')
+    assert_one_line_error(run_cli("model", "check", str(robot_copy)), "no actuated joint moves 'tool'")
+
+
+@pytest.mark.parametrize(("out", "expected"), [("", "--out: expected a folder path"),
+                                               ("x" * 300, "cannot be used (File name too long)")])
+def test_unusable_out_paths_are_one_line(out: str, expected: str, tmp_path: Path) -> None:
+    assert_one_line_error(run_cli("run", "s1-setpoint", "--out", out, cwd=tmp_path), expected)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_absurdly_nested_input_is_one_line(tmp_path: Path) -> None:
+    deep = "[" * 3000 + "]" * 3000
+    assert_one_line_error(run_cli("run", "s1-setpoint", "--set", f"duration_s={deep}", cwd=tmp_path), "nested")
+
+
 @pytest.fixture(scope="module")
 def finished_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("finished") / "run"
@@ -119,6 +149,26 @@ def test_export_of_a_truncated_or_foreign_log_is_one_line(finished_run: Path, tm
     assert_one_line_error(run_cli("export", str(text), "--csv"), "notes.h5", "not a readable aeroarm log")
 
 
+def test_export_of_a_damaged_log_is_one_line(finished_run: Path, tmp_path: Path) -> None:
+    import h5py
+
+    for damage in ("short column", "extra group"):
+        folder = tmp_path / damage.replace(" ", "_")
+        folder.mkdir()
+        shutil.copy(finished_run / "log.h5", folder / "log.h5")
+        with h5py.File(folder / "log.h5", "a") as f:
+            if damage == "short column":
+                f["thrusts"].resize(10, axis=0)
+            else:
+                f.create_group("notes")
+        result = run_cli("export", str(folder), "--csv")
+        if damage == "extra group":  # not a column: left out
+            assert result.returncode == 0, result.stderr
+        else:
+            assert_one_line_error(result, "column 'thrusts' has 10 rows", "a damaged log")
+            assert not (folder / "csv").exists()
+
+
 def test_export_out_must_be_a_new_folder_or_an_earlier_export(finished_run: Path, tmp_path: Path) -> None:
     existing = tmp_path / "table.csv"
     existing.write_text("precious")
@@ -129,7 +179,10 @@ def test_export_out_must_be_a_new_folder_or_an_earlier_export(finished_run: Path
     for _ in range(2):  # an earlier export is replaced
         result = run_cli("export", str(finished_run), "--csv", "--out", str(out))
         assert result.returncode == 0, result.stderr
-    assert "thrusts.csv" in json.loads((out / "export.json").read_text())["files"]
+    assert "thrusts.csv" in json.loads((out / ".aeroarm.json").read_text())["entries"]
+    assert_one_line_error(run_cli("export", str(finished_run), "--csv", "--out", str(finished_run)),
+                          "is an aeroarm run output, which an export does not replace")
+    assert (finished_run / "log.h5").is_file()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
 
 
@@ -158,6 +211,19 @@ def test_out_in_a_read_only_folder_fails_before_simulating(tmp_path: Path) -> No
     assert list(locked.iterdir()) == []
 
 
+def test_sigterm_is_one_line_exit_143_and_leaves_nothing(tmp_path: Path) -> None:
+    process = subprocess.Popen([sys.executable, "-m", "aeroarm", "run", "s2-tracking", "--out", str(tmp_path / "run")],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120.0
+    while not list(tmp_path.glob(".run-new-*/log.h5")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.terminate()
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 143
+    assert stderr.strip().splitlines() == ["aeroarm: terminated; nothing was written and earlier outputs are intact"]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_ctrl_c_is_one_line_exit_130_and_keeps_the_earlier_output(finished_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "run"
     shutil.copytree(finished_run, out)
@@ -175,3 +241,28 @@ def test_ctrl_c_is_one_line_exit_130_and_keeps_the_earlier_output(finished_run: 
     after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == before
     assert [p.name for p in tmp_path.iterdir()] == ["run"]  # no staging folder left behind
+
+
+BRANCH = ('<joint name="side" type="revolute"><parent link="base_link"/><child link="side_link"/>'
+          '<origin xyz="-0.05 0 -0.03" rpy="0 0 0"/><axis xyz="0 1 0"/>'
+          '<limit lower="-1" upper="1" effort="2" velocity="10"/></joint>'
+          '<link name="side_link"><inertial><origin xyz="0 0 -0.03" rpy="0 0 0"/><mass value="0.05"/>'
+          '<inertia ixx="2e-5" ixy="0" ixz="0" iyy="2e-5" iyz="0" izz="1e-5"/></inertial></link>\n'
+          '  <joint name="shoulder" type="revolute">')
+
+
+def test_a_branched_arm_means_the_same_joints_in_plant_and_model(robot_copy: Path, tmp_path: Path) -> None:
+    """A second actuated branch on the base, listed between the turret and the shoulder: MuJoCo numbers bodies
+    depth first, so the description must too, or q would mean different joints in the plant and the model."""
+    edit_urdf(robot_copy, '<joint name="shoulder" type="revolute">', BRANCH)
+    airframe = robot_copy / "airframe.yaml"
+    airframe.write_text(airframe.read_text().replace("home_posture: [0.0, -0.6, -0.5, 0.0, -0.3]",
+                                                     "home_posture: [0.0, -0.6, -0.5, 0.0, -0.3, 0.2]"))
+    result = run_cli("model", "check", str(robot_copy), "--states", "10")
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "agreement: ok" in result.stdout
+    result = run_cli("run", "s1-setpoint", "--set", f"robot={robot_copy}", "--set", "duration_s=2", "--out",
+                     str(tmp_path / "run"), "--json")
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads(result.stdout.strip().splitlines()[-1])
+    assert metrics["status"] == "ok" and metrics["final_ee_error_m"] < 0.01

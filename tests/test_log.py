@@ -55,22 +55,28 @@ def test_log_memory_stays_bounded_while_it_grows(tmp_path: Path) -> None:
 
 def test_staged_directory_keeps_the_old_output_until_the_new_one_is_complete(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    out.mkdir()
-    (out / "metrics.json").write_text("old")
-    (out / "log.h5").write_text("old log")
-    with pytest.raises(RuntimeError), staged_directory(out) as staging:
+    with staged_directory(out, "run") as staging:
+        (staging / "metrics.json").write_text("old")
+        (staging / "log.h5").write_text("old log")
+    with pytest.raises(RuntimeError), staged_directory(out, "run") as staging:
         (staging / "metrics.json").write_text("new, half written")
         raise RuntimeError("the simulation failed")
     assert (out / "metrics.json").read_text() == "old" and (out / "log.h5").read_text() == "old log"
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
-    with staged_directory(out) as staging:
+    with staged_directory(out, "run") as staging:
         (staging / "metrics.json").write_text("new")
-    assert [p.name for p in out.iterdir()] == ["metrics.json"] and (out / "metrics.json").read_text() == "new"
+    assert sorted(p.name for p in out.iterdir()) == [".aeroarm.json", "metrics.json"]
+    assert (out / "metrics.json").read_text() == "new"
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
+    with pytest.raises(InputError, match="is an aeroarm run output, which an export does not replace"):
+        staged_directory(out, "export").__enter__()
+    (out / "thesis.tex").write_text("precious")
+    with pytest.raises(InputError, match=r"holds entries aeroarm did not write \(thesis.tex\)"):
+        staged_directory(out, "run").__enter__()
 
 
 def test_staged_directory_refuses_an_unwritable_place_before_any_work(tmp_path: Path) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("a file, not a folder")
-    with pytest.raises(InputError, match="cannot write in"), staged_directory(blocker / "run"):
+    with pytest.raises(InputError, match="is a file, not a folder"), staged_directory(blocker / "run", "run"):
         raise AssertionError("the body must not run")

@@ -1,17 +1,21 @@
 """The `aeroarm` command. Exit codes: 0 ok, 1 a run lost tracking, diverged or failed (reported with time and
-cause), 2 bad input (one line naming the file or field; nothing written), 130 interrupted (Ctrl-C)."""
+cause), 2 bad input (one line naming the file or field; nothing written), 130 interrupted (Ctrl-C), 143 terminated
+(SIGTERM); a failure to write (a full disk) is exit 1 with one line. Interrupted or not, an earlier output is
+never left half-replaced."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 
 from aeroarm.errors import InputError, SimulationError
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
 
 def _model_check(args: argparse.Namespace) -> int:
@@ -35,7 +39,6 @@ def _model_check(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from pathlib import Path
 
     from aeroarm.io.run_dir import check_output_directory, simulate_into, staged_directory
     from aeroarm.sim.runner import build
@@ -45,9 +48,9 @@ def _run(args: argparse.Namespace) -> int:
     if args.seed is not None:
         overrides.append(f"seed={args.seed}")
     scenario = load_scenario(args.scenario, overrides)
-    out = check_output_directory(Path(args.out) if args.out else Path("runs") / scenario.name)
+    out = check_output_directory(_out_path(args.out, Path("runs") / scenario.name), "run")
     setup = build(scenario)  # pre-flight: the robot, the reference and hover feasibility, before anything is written
-    with staged_directory(out) as staging, _progress(scenario.duration_s, quiet=args.quiet) as progress:
+    with staged_directory(out, "run") as staging, _progress(scenario.duration_s, quiet=args.quiet) as progress:
         metrics = simulate_into(staging, scenario, setup, progress)
     if args.json:
         print(json.dumps(metrics))
@@ -68,18 +71,16 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from aeroarm.io.run_dir import check_output_directory, staged_directory
     from aeroarm.sim.reproduce import EXPERIMENTS, run_all, write_report
 
-    out = check_output_directory(Path(args.out))
+    out = check_output_directory(_out_path(args.out, None), "reproduce")
 
     def done(key: str, metrics: dict) -> None:
         if not args.quiet:
             print(f"  {key:<32} {metrics['status']:<8} {metrics['wall_time_s']:6.1f} s", file=sys.stderr)
 
-    with staged_directory(out) as staging:
+    with staged_directory(out, "reproduce") as staging:
         metrics = run_all(staging, EXPERIMENTS, list(args.set or []), workers=args.workers, done=done)
         write_report(staging, EXPERIMENTS, metrics)
         table = (staging / "table.md").read_text()
@@ -95,8 +96,6 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from aeroarm.io.log import export_csv
     from aeroarm.io.run_dir import check_output_directory, staged_directory
 
@@ -104,11 +103,9 @@ def _export(args: argparse.Namespace) -> int:
     log_path = run_dir / "log.h5" if run_dir.is_dir() else run_dir
     if not log_path.is_file():
         raise InputError(f"{args.run}: no log.h5 here (expected a run directory or a log file)")
-    out = check_output_directory(Path(args.out) if args.out else log_path.parent / "csv")
-    with staged_directory(out) as staging:
+    out = check_output_directory(_out_path(args.out, log_path.parent / "csv"), "export")
+    with staged_directory(out, "export") as staging:
         written = export_csv(log_path, staging)
-        (staging / "export.json").write_text(json.dumps({"log": str(log_path.resolve()),
-                                                         "files": [p.name for p in written]}, indent=2))
     print(f"wrote {len(written)} CSV files to {out}")
     return EXIT_OK
 
@@ -124,6 +121,21 @@ def _progress(duration: float, quiet: bool) -> Iterator[Callable[[float], None] 
     with Progress(transient=True) as bar:
         task = bar.add_task("simulating", total=duration)
         yield lambda t: bar.update(task, completed=t)
+
+
+def _out_path(text: str | None, default: Path | None) -> Path:
+    """The --out folder: ``default`` when not given; an empty string is an error, not the current folder."""
+    if text is None and default is not None:
+        return default
+    if not text or not text.strip():
+        raise InputError("--out: expected a folder path, got an empty string")
+    return Path(text)
+
+
+def _seed(text: str) -> int:
+    if not text.isdigit() or int(text) >= 2**63:
+        raise argparse.ArgumentTypeError(f"expected an integer from 0 to 2**63 - 1, got {text!r}")
+    return int(text)
 
 
 def _positive_int(text: str) -> int:
@@ -149,13 +161,13 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("robot", nargs="?", default=None, help="airframe YAML or its directory (default: bundled robot)")
     check.add_argument("--json", action="store_true", help="print the report as JSON")
     check.add_argument("--states", type=_positive_int, default=100, help="number of random states (default 100)")
-    check.add_argument("--seed", type=int, default=0, help="seed of the random states")
+    check.add_argument("--seed", type=_seed, default=0, help="seed of the random states (an integer >= 0)")
     check.set_defaults(handler=_model_check)
 
     run = commands.add_parser("run", help="run a scenario (bundled name or YAML file)")
     run.add_argument("scenario", help="s1-setpoint, s2-tracking or a scenario YAML")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a field, e.g. controller.integral=false")
-    run.add_argument("--seed", type=int, default=None, help="seed of every random draw")
+    run.add_argument("--seed", type=_seed, default=None, help="seed of every random draw (an integer >= 0)")
     run.add_argument("--out", default=None, help="run directory (default runs/NAME)")
     run.add_argument("--json", action="store_true", help="print metrics JSON as the last line of stdout")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -178,9 +190,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(Exception):
+    """SIGTERM (``kill``, ``timeout``, a batch scheduler), raised where the program is so that cleanup runs."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise _Terminated()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         return handler(args)
     except InputError as exc:
@@ -189,9 +210,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SimulationError as exc:
         print(f"aeroarm: simulation failed: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    except OSError as exc:  # the machine, not the input: a full disk, a vanished folder
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"aeroarm: cannot write: {where}{exc.strerror or exc}; nothing was written and earlier outputs are "
+              "intact", file=sys.stderr)
+        return EXIT_FAILED
     except KeyboardInterrupt:
         print("aeroarm: interrupted; nothing was written and earlier outputs are intact", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except _Terminated:
+        print("aeroarm: terminated; nothing was written and earlier outputs are intact", file=sys.stderr)
+        return EXIT_TERMINATED
+    finally:  # the outputs are in place (or not) by now: a late signal must not turn the outcome into a crash
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 if __name__ == "__main__":

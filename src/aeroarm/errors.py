@@ -17,7 +17,7 @@ def describe_validation_error(source: str, error: ValidationError) -> str:
     """One line naming ``source`` (a file or section) and the first offending field of a pydantic error."""
     first = error.errors()[0]
     field = ".".join(str(part) for part in first["loc"]) or "(top level)"
-    message = first["msg"]
+    message = first["msg"].removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
         message = "unknown key"
     extra = f" (and {error.error_count() - 1} more)" if error.error_count() > 1 else ""

@@ -1,10 +1,30 @@
-"""Edits of parsed YAML trees (nested dicts and lists): merging profiles and parents, dotted overrides."""
+"""YAML trees (nested dicts and lists): parsing, merging profiles and parents, dotted overrides."""
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
+import yaml
+
 from aeroarm.errors import InputError
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading ``1e-6`` as a number (YAML 1.2) rather than the string YAML 1.1 makes it."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?|[0-9][0-9_]*[eE][-+]?[0-9]+|\.[0-9_]+(?:[eE][-+]?[0-9]+)?)$"
+               r"|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"),
+    list("-+0123456789."),
+)
+
+
+def parse_yaml(text: str) -> Any:
+    """The tree of a YAML document (safe: plain data only); ``1e-6`` is a float. Raises ``yaml.YAMLError``."""
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
 
 
 def deep_merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
@@ -29,8 +49,10 @@ def set_dotted(tree: dict[str, Any], dotted: str, value: Any) -> None:
             raise InputError(f"--set {dotted}: '{keys[depth - 1]}' is not a section")
         if last:
             node[key] = value
+        elif isinstance(node, dict):
+            if key not in node and keys[depth + 1].isdigit():
+                raise InputError(f"--set {dotted}: '{key}' is not a list in the scenario file (a default is not "
+                                 f"indexed); set it whole, e.g. --set {'.'.join(keys[:depth + 1])}=[...]")
+            node = node.setdefault(key, {})
         else:
-            if isinstance(node, dict):
-                node = node.setdefault(key, {})
-            else:
-                node = node[key]
+            node = node[key]

@@ -5,10 +5,11 @@ from __future__ import annotations
 from importlib import resources
 from typing import Annotated, Any, Literal
 
-import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
-from aeroarm.tree import deep_merge
+from aeroarm.conventions import GRAVITY
+from aeroarm.schema import Real
+from aeroarm.tree import deep_merge, parse_yaml
 
 PROFILES = ("paper", "tuned")
 
@@ -19,7 +20,7 @@ def _positive(values: tuple[float, ...]) -> tuple[float, ...]:
     return values
 
 
-Triple = Annotated[tuple[float, float, float], AfterValidator(_positive)]
+Triple = Annotated[tuple[Real, Real, Real], AfterValidator(_positive)]
 
 
 class Gains(BaseModel):
@@ -50,12 +51,12 @@ class Regularisation(BaseModel):
     """||nu_dot + lambda nu||^2_W2 with W2 and lambda per block: base position, base attitude, joints."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    weight_base_position: float = Field(100.0, gt=0.0)
-    weight_base_attitude: float = Field(50.0, gt=0.0)
-    weight_joints: float = Field(0.01, gt=0.0)
-    damping_base_position: float = Field(1.0, ge=0.0)
-    damping_base_attitude: float = Field(10.0, ge=0.0)
-    damping_joints: float = Field(100.0, ge=0.0)
+    weight_base_position: Real = Field(100.0, gt=0.0)
+    weight_base_attitude: Real = Field(50.0, gt=0.0)
+    weight_joints: Real = Field(0.01, gt=0.0)
+    damping_base_position: Real = Field(1.0, ge=0.0)
+    damping_base_attitude: Real = Field(10.0, ge=0.0)
+    damping_joints: Real = Field(100.0, ge=0.0)
 
 
 class IntegralAction(BaseModel):
@@ -65,9 +66,9 @@ class IntegralAction(BaseModel):
     (anti-windup, docs/controller.md#anti-windup-saturation)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    mass_gain: float = Field(10.0, gt=0.0)
-    identity_gain: float = Field(0.001, ge=0.0)
-    saturation: float = Field(0.3, gt=0.0, le=1.0)
+    mass_gain: Real = Field(10.0, gt=0.0)
+    identity_gain: Real = Field(0.001, ge=0.0)
+    saturation: Real = Field(0.3, gt=0.0, le=1.0)
 
 
 class JointLimitRows(BaseModel):
@@ -75,9 +76,9 @@ class JointLimitRows(BaseModel):
     exponential barrier."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    margin_rad: float = Field(0.0262, ge=0.0)
-    braking_acceleration: float = Field(40.0, gt=0.0)
-    barrier_gain: float | None = Field(None, gt=0.0)
+    margin_rad: Real = Field(0.0262, ge=0.0)
+    braking_acceleration: Real = Field(40.0, gt=0.0)
+    barrier_gain: Real | None = Field(None, gt=0.0)
 
 
 class Posture(BaseModel):
@@ -85,9 +86,9 @@ class Posture(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     enabled: bool = False
-    weight: float = Field(0.1, gt=0.0)
-    kp: float = Field(4.0, gt=0.0)
-    kv: float = Field(4.0, gt=0.0)
+    weight: Real = Field(0.1, gt=0.0)
+    kp: Real = Field(4.0, gt=0.0)
+    kv: Real = Field(4.0, gt=0.0)
 
 
 def profile_values(name: str) -> dict[str, Any]:
@@ -95,7 +96,7 @@ def profile_values(name: str) -> dict[str, Any]:
     if name == "paper":
         return {}
     text = (resources.files("aeroarm") / "control" / "profiles" / f"{name}.yaml").read_text()
-    return yaml.safe_load(text) or {}
+    return parse_yaml(text) or {}
 
 
 class ControllerConfig(BaseModel):
@@ -115,7 +116,9 @@ class ControllerConfig(BaseModel):
     integral_action: IntegralAction = IntegralAction()
     joint_limits: JointLimitRows = JointLimitRows()
     posture: Posture = Posture()
-    thrust_direction_min_norm: float = Field(0.5, gt=0.0)
+    thrust_direction_min_norm: Real = Field(0.5, gt=0.0, lt=GRAVITY)
+    """[m/s^2] below this |pddot* + g e3| the thrust direction is undefined (the step fails); under g, or hovering
+    would fail."""
 
     @property
     def label(self) -> str:

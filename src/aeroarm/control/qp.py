@@ -92,13 +92,18 @@ class DaqpSolver:
             [np.full(problem.eq_vector.size, 5, dtype=np.int32), np.zeros(problem.ineq_vector.size, dtype=np.int32)]
         )
         start = time.perf_counter()
-        if self._model is None or self._shape != a.shape:
-            self._model = daqp.Model()
-            self._model.setup(problem.hessian, problem.gradient, a, upper, lower, sense)
-            self._shape = a.shape
-        else:
-            self._model.update(H=problem.hessian, f=problem.gradient, A=a, bupper=upper, blower=lower, sense=sense)
-        x, _, exitflag, info = self._model.solve()
+        try:
+            if self._model is None or self._shape != a.shape:
+                self._model = daqp.Model()
+                self._model.setup(problem.hessian, problem.gradient, a, upper, lower, sense)
+                self._shape = a.shape
+            else:
+                self._model.update(H=problem.hessian, f=problem.gradient, A=a, bupper=upper, blower=lower,
+                                   sense=sense)
+            x, _, exitflag, info = self._model.solve()
+        except RuntimeError as exc:  # e.g. a Hessian DAQP cannot factorise ("Model has not been set up")
+            self._model = None
+            return QPSolution(None, False, f"daqp: {exc}", 0, (time.perf_counter() - start) * 1e6)
         elapsed = (time.perf_counter() - start) * 1e6
         ok = exitflag == 1
         if not ok:

@@ -22,6 +22,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from aeroarm.conventions import E3, GRAVITY, Matrix, Vector, so3_exp
 from aeroarm.estimation.position import PositionVelocityFilter
+from aeroarm.schema import Count, Real
 from aeroarm.sensors.imu import specific_force
 
 ACCEL_NORM_GUARD: float = 1e-3
@@ -42,14 +43,14 @@ class EstimatorConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    k_R: float = Field(default=1.0, gt=0.0, description="attitude innovation gain [1/s]")
-    k_v: float = Field(default=0.3, ge=0.0, description="velocity-error gain [1/s]")
-    k_pv: float = Field(default=1.0, ge=0.0, description="position-error gain on velocity [1/s^2]")
-    k_p: float = Field(default=1.0, ge=0.0, description="position-error gain on position [1/s]")
-    k_b: float = Field(default=0.02, ge=0.0, description="gyro-bias gain [1/s]")
-    k_ba: float = Field(default=0.0, ge=0.0, description="accelerometer-bias gain [1/s^2]")
+    k_R: Real = Field(default=1.0, gt=0.0, description="attitude innovation gain [1/s]")
+    k_v: Real = Field(default=0.3, ge=0.0, description="velocity-error gain [1/s]")
+    k_pv: Real = Field(default=1.0, ge=0.0, description="position-error gain on velocity [1/s^2]")
+    k_p: Real = Field(default=1.0, ge=0.0, description="position-error gain on position [1/s]")
+    k_b: Real = Field(default=0.02, ge=0.0, description="gyro-bias gain [1/s]")
+    k_ba: Real = Field(default=0.0, ge=0.0, description="accelerometer-bias gain [1/s^2]")
     reference: Literal["gnss", "gravity"] = "gnss"
-    reorthonormalize_every: int = Field(default=200, ge=1, description="IMU ticks between SVD projections")
+    reorthonormalize_every: Count = Field(default=200, ge=1, description="IMU ticks between SVD projections")
 
     @model_validator(mode="after")
     def _position_loop_hurwitz(self) -> EstimatorConfig:

@@ -5,6 +5,10 @@ attributes. Frames and units of every column are those of :mod:`aeroarm.conventi
 from __future__ import annotations
 
 import csv
+import errno
+import os
+import re
+import shutil
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from importlib.metadata import version
@@ -20,6 +24,12 @@ PACKAGES = ("aeroarm", "mujoco", "pin", "numpy", "daqp", "quadprog")
 CHUNK_STEPS = 1024
 """Control steps buffered in memory before they are appended to the file (one HDF5 chunk per column)."""
 _TEXT = h5py.string_dtype("utf-8")
+
+
+def _reason(exc: Exception) -> str:
+    """The operating system's words for an HDF5 write error (e.g. "No space left on device")."""
+    found = re.search(r"error message = '([^']*)'", str(exc))
+    return found.group(1) if found else str(exc).splitlines()[0]
 
 
 def _column_dtype(value: Any) -> np.dtype:
@@ -41,15 +51,18 @@ class StepLog:
     the attributes; :meth:`read` then returns the columns as arrays either way.
     """
 
-    def __init__(self, path: Path | None = None, chunk_steps: int = CHUNK_STEPS) -> None:
+    def __init__(self, path: Path | None = None, chunk_steps: int = CHUNK_STEPS, expected_steps: int = 0) -> None:
         self.path = path
         self.chunk_steps = chunk_steps
+        self.expected_steps = expected_steps
+        """Rows the log will hold: with a path, the first row checks that the disk has room for them all."""
         self.attrs: dict[str, Any] = {f"version_{p}": version(p) for p in PACKAGES}
         self.n_steps = 0
         self._file = h5py.File(path, "w") if path is not None else None
         self._buffers: dict[str, np.ndarray] = {}
         self._rows = 0
         self._memory: dict[str, list[np.ndarray]] = {}
+        self._datasets: dict[str, h5py.Dataset] = {}
         self._closed = False
 
     def add(self, **values: Any) -> None:
@@ -57,6 +70,7 @@ class StepLog:
         if not self._buffers:
             self._buffers = {name: np.empty((self.chunk_steps, *np.shape(v)), dtype=_column_dtype(v))
                              for name, v in values.items()}
+            self._check_room(values)
         elif values.keys() != self._buffers.keys():
             raise ValueError(f"StepLog.add: columns {sorted(values)} differ from {sorted(self._buffers)}")
         for name, value in values.items():
@@ -70,19 +84,56 @@ class StepLog:
         rows = self._rows
         if rows == 0:
             return
+        try:
+            self._append(rows)
+        except (OSError, RuntimeError) as exc:  # h5py reports a full disk as either: stop writing, free the file
+            self._abandon()
+            raise OSError(errno.EIO, f"writing the log failed ({_reason(exc)})", str(self.path)) from exc
+        self._rows = 0
+
+    def _check_room(self, row: dict[str, Any]) -> None:
+        """An OSError (no space) when the disk cannot take ``expected_steps`` rows like ``row`` (text: 64 bytes)."""
+        if self.path is None or not self.expected_steps:
+            return
+        row_bytes = sum(64 if isinstance(v, str) else np.asarray(v).nbytes for v in row.values())
+        needed = int(1.05 * row_bytes * self.expected_steps) + 2**20
+        free = shutil.disk_usage(self.path.parent).free
+        if free < needed:
+            self._abandon()
+            raise OSError(errno.ENOSPC, f"the log needs about {needed / 1e6:.1f} MB, {free / 1e6:.1f} MB are free",
+                          str(self.path.parent))
+
+    def _abandon(self) -> None:
+        """Close the file after a write failed: its space is freed first (it will be deleted), so that HDF5's own
+        final writes succeed instead of failing one by one."""
+        self._closed = True
+        if self._file is None:
+            return
+        try:
+            os.truncate(self.path, 0)
+        except OSError:
+            pass
+        self._datasets.clear()
+        try:
+            self._file.close()
+        except (OSError, RuntimeError):
+            pass
+
+    def _append(self, rows: int) -> None:
         for name, buffer in self._buffers.items():
             block = buffer[:rows]
             if self._file is None:
                 self._memory.setdefault(name, []).append(block.copy())
                 continue
-            if name not in self._file:
-                self._file.create_dataset(name, shape=(0, *block.shape[1:]), maxshape=(None, *block.shape[1:]),
-                                          chunks=(self.chunk_steps, *block.shape[1:]),
-                                          dtype=_TEXT if block.dtype == object else block.dtype)
-            dataset = self._file[name]
+            if name not in self._datasets:  # kept open: HDF5 writes when a handle closes, where errors are lost
+                self._datasets[name] = self._file.create_dataset(
+                    name, shape=(0, *block.shape[1:]), maxshape=(None, *block.shape[1:]),
+                    chunks=(self.chunk_steps, *block.shape[1:]), dtype=_TEXT if block.dtype == object else block.dtype)
+            dataset = self._datasets[name]
             dataset.resize(dataset.shape[0] + rows, axis=0)
             dataset[-rows:] = block
-        self._rows = 0
+        if self._file is not None:
+            self._file.flush()  # a full disk shows here, as an OSError, not later in HDF5's destructors
 
     def close(self) -> None:
         """Write the buffered rows and the attributes (idempotent)."""
@@ -90,9 +141,14 @@ class StepLog:
             return
         self._flush()
         if self._file is not None:
-            for key, value in self.attrs.items():
-                self._file.attrs[key] = value
-            self._file.close()
+            try:
+                for key, value in self.attrs.items():
+                    self._file.attrs[key] = value
+                self._datasets.clear()
+                self._file.close()
+            except (OSError, RuntimeError) as exc:
+                self._abandon()
+                raise OSError(errno.EIO, f"writing the log failed ({_reason(exc)})", str(self.path)) from exc
         self._closed = True
 
     def read(self, names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
@@ -115,7 +171,7 @@ class Columns(Mapping[str, np.ndarray]):
     def __init__(self, path: Path) -> None:
         self.path = path
         with open_log(path) as f:
-            self._names = list(f)
+            self._names = [name for name, item in f.items() if isinstance(item, h5py.Dataset)]
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in self._names:
@@ -149,7 +205,8 @@ def read_log(path: Path, names: Iterable[str] | None = None, attrs: bool = False
     """Columns of a log file (all when ``names`` is None; text as ``str`` objects), and its attributes under
     ``"attrs"`` if asked; an :class:`InputError` when ``path`` is not a readable aeroarm log."""
     with open_log(path) as f:
-        wanted = list(f) if names is None else [n for n in names if n in f]
+        datasets = [name for name, item in f.items() if isinstance(item, h5py.Dataset)]
+        wanted = datasets if names is None else [n for n in names if n in datasets]
         try:
             data = {n: f[n].asstr()[()] if h5py.check_string_dtype(f[n].dtype) else f[n][()] for n in wanted}
         except (OSError, KeyError, ValueError) as exc:  # a damaged dataset
@@ -171,6 +228,9 @@ def export_csv(log_path: Path, out_dir: Path) -> list[Path]:
         if name == "time":
             continue
         values = data[name]
+        if values.ndim == 0 or len(values) != len(time):
+            raise InputError(f"{log_path}: column '{name}' has {values.shape[0] if values.ndim else 'no'} rows, "
+                             f"'time' has {len(time)}: a damaged log")
         path = out_dir / f"{name}.csv"
         if values.dtype == object:
             with path.open("w", newline="") as f:

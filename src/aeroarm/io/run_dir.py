@@ -1,14 +1,20 @@
 """Output directories (a run's config.yaml, log.h5, metrics.json, figures/; reproduce's table; an export's CSVs),
 written atomically: the new output is staged in a hidden sibling folder and swapped in by renames, so an earlier
-output stays intact until the new one is complete, and nothing is left half-written when anything fails."""
+output stays intact until the new one is complete, and nothing is left half-written when anything fails.
+
+Every output holds a manifest, ``.aeroarm.json``: its kind (``run``, ``reproduce``, ``export``) and the entries
+aeroarm wrote. Only a folder whose manifest has the same kind, and which holds nothing else (but other aeroarm
+outputs, such as an export inside a run), is ever replaced.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
+import signal
 import sys
 import tempfile
-import shutil
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -19,53 +25,120 @@ from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import Setup, run
 from aeroarm.sim.scenario import Scenario, scenario_yaml
 
-MARKERS = ("metrics.json", "table.md", "export.json")
-"""A directory holding one of these was written by aeroarm and may be replaced."""
+MANIFEST = ".aeroarm.json"
+KINDS = ("run", "reproduce", "export")
 
 
-def check_output_directory(out: Path) -> Path:
+def _manifest(folder: Path) -> dict | None:
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    if not (isinstance(manifest, dict) and manifest.get("kind") in KINDS and isinstance(manifest.get("entries"), list)):
+        return None
+    return manifest
+
+
+def check_output_directory(out: Path, kind: str) -> Path:
     """``out`` resolved; an :class:`InputError` if writing there could destroy something not ours: the current
-    directory or one of its parents, a file, or an existing directory that is not an aeroarm output."""
-    resolved = out.resolve()
-    if resolved == Path.cwd().resolve() or resolved in Path.cwd().resolve().parents:
-        raise InputError(f"--out {out}: is the current directory or one of its parents; give a new folder")
-    if resolved.exists() and not resolved.is_dir():
-        raise InputError(f"--out {out}: exists and is not a directory")
-    if resolved.is_dir() and any(resolved.iterdir()) and not any((resolved / m).is_file() for m in MARKERS):
-        raise InputError(f"--out {out}: exists and is not an aeroarm output directory (no metrics.json, "
-                         "table.md or export.json); give a new or empty folder")
+    directory or one of its parents, a file, a folder that is not an aeroarm output of this ``kind``, or one that
+    holds entries aeroarm did not write."""
+    try:
+        resolved = out.resolve()
+        here = Path.cwd().resolve()
+        if resolved == here or resolved in here.parents:
+            raise InputError(f"--out {out}: is the current directory or one of its parents; give a new folder")
+        blocker = next((p for p in (resolved, *resolved.parents) if p.exists() and not p.is_dir()), None)
+        if blocker == resolved:
+            raise InputError(f"--out {out}: exists and is not a directory")
+        if blocker is not None:
+            raise InputError(f"--out {out}: {blocker} is a file, not a folder")
+        entries = sorted(p.name for p in resolved.iterdir()) if resolved.is_dir() else []
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot be used ({exc.strerror or exc})") from exc
+    except RuntimeError as exc:  # a symlink loop
+        raise InputError(f"--out {out}: cannot be resolved ({exc})") from exc
+    if not entries:
+        return resolved
+    manifest = _manifest(resolved)
+    if manifest is None:
+        raise InputError(f"--out {out}: exists and is not an aeroarm output (no {MANIFEST}); give a new or empty "
+                         "folder")
+    if manifest["kind"] != kind:
+        article = "an" if kind[0] in "aeiou" else "a"
+        raise InputError(f"--out {out}: is an aeroarm {manifest['kind']} output, which {article} {kind} does not "
+                         "replace")
+    foreign = [name for name in entries if name != MANIFEST and name not in manifest["entries"]
+               and _manifest(resolved / name) is None]
+    if foreign:
+        raise InputError(f"--out {out}: holds entries aeroarm did not write ({', '.join(foreign[:3])}); move them "
+                         "or give a new folder")
     return resolved
 
 
 @contextmanager
-def staged_directory(out: Path) -> Iterator[Path]:
-    """Yield a new hidden sibling of ``out`` to fill. On success the old ``out`` (if any) is renamed aside, the
-    staging folder renamed to ``out``, and the old one deleted; on any error (Ctrl-C included) the staging folder
-    is deleted and ``out`` is untouched. Checks ``out`` first (:func:`check_output_directory`) and fails with an
-    :class:`InputError` when its folder is not writable, before the caller does any work."""
-    out = check_output_directory(out)
+def staged_directory(out: Path, kind: str) -> Iterator[Path]:
+    """Yield a new hidden sibling of ``out`` to fill with an output of ``kind``. On success a manifest is added,
+    the old ``out`` (if any) renamed aside, the staging folder renamed to ``out`` and the old one deleted, with
+    Ctrl-C and SIGTERM ignored from the first rename on; on any error (Ctrl-C included) the staging folder, and any parent
+    folder made for it, is deleted and ``out`` is untouched. Checks ``out`` first (:func:`check_output_directory`)
+    and fails with an :class:`InputError` when its folder is not writable, before the caller does any work."""
+    out = check_output_directory(out, kind)
+    made = [p for p in (out.parent, *out.parent.parents) if not p.exists()]
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-new-", dir=out.parent))
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}-new-", dir=out.parent))
     except OSError as exc:
+        _remove_empty(made)
         raise InputError(f"--out {out}: cannot write in {out.parent} ({exc.strerror or exc})") from exc
+    swapped = False
     try:
         yield staging
+        (staging / MANIFEST).write_text(json.dumps({"kind": kind, "entries": sorted(os.listdir(staging))}))
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary folder
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}-old-", dir=out.parent))
-            os.replace(out, old / out.name)
-        os.replace(staging, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-            if old.exists():
-                print(f"aeroarm: warning: the previous output, moved to {old}, could not be deleted", file=sys.stderr)
+        with _interrupts_held():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}-old-", dir=out.parent)) if out.exists() else None
+            if old is not None:
+                os.replace(out, old / out.name)
+            os.replace(staging, out)
+            swapped = True
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
+                if old.exists():
+                    print(f"aeroarm: warning: the previous output, moved to {old}, could not be deleted",
+                          file=sys.stderr)
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+        if not swapped:
+            _remove_empty(made)
+
+
+@contextmanager
+def _interrupts_held() -> Iterator[None]:
+    """Ctrl-C (SIGINT) and SIGTERM are ignored inside the block: once the swap starts, the output completes
+    (main thread only; elsewhere a no-op)."""
+    try:
+        previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread: signals are not ours to handle
+        yield
+        return
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove the folders (deepest first) that are still empty."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
 
 
 def simulate_into(directory: Path, scenario: Scenario, setup: Setup,
@@ -75,7 +148,7 @@ def simulate_into(directory: Path, scenario: Scenario, setup: Setup,
     log = run(scenario, directory / "log.h5", progress, setup)
     metrics = compute_metrics(scenario, setup.truth, log)
     (directory / "config.yaml").write_text(scenario_yaml(scenario))
-    (directory / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    (directory / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=False))
     if log.steps.n_steps:  # a run that stopped before its first control step has nothing to plot
         write_figures(directory / "figures", log.columns(), setup.truth)
     return metrics

@@ -13,12 +13,14 @@ and :meth:`MujocoPlant.instability` reports the warning counters instead, so the
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from aeroarm.conventions import GRAVITY, Matrix, Vector, matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from aeroarm.errors import InputError
 from aeroarm.robot.description import RobotDescription
 from aeroarm.state import RobotState
 
@@ -124,6 +126,22 @@ def build_spec(description: RobotDescription, timestep: float, integrator: str) 
     return spec
 
 
+def _compile(spec: mujoco.MjSpec, description: RobotDescription) -> mujoco.MjModel:
+    """The compiled model; an :class:`InputError` naming the robot when MuJoCo refuses it or warns about it
+    (e.g. a mass or inertia too small to simulate, an inertia matrix too close to singular)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            model = spec.compile()
+        except ValueError as exc:
+            raise InputError(f"{description.source or description.name}: MuJoCo cannot simulate this robot: "
+                             f"{' '.join(str(exc).split())}") from exc
+    if caught:
+        raise InputError(f"{description.source or description.name}: MuJoCo warns about this robot: "
+                         f"{' '.join(str(caught[0].message).split())}")
+    return model
+
+
 def _ignore_warning(message: str) -> None:
     """MuJoCo's warning printer, replaced: the warning counters in MjData say the same (see the module doc)."""
 
@@ -135,7 +153,10 @@ class MujocoPlant:
         mujoco.set_mju_user_warning(_ignore_warning)  # reported through instability(), never a log file
         self.description = description
         self.spec = build_spec(description, timestep, integrator)
-        self.model = self.spec.compile()
+        self.model = _compile(self.spec, description)
+        order = tuple(self.model.joint(i).name for i in range(1, self.model.njnt))
+        if order != description.joint_names:  # q must mean the same joints here and in the controller's model
+            raise RuntimeError(f"MuJoCo orders the joints {order}, the description {description.joint_names}")
         self.data = mujoco.MjData(self.model)
         self.n_rotors = len(description.airframe.rotors)
         self.n_joints = description.n_joints

@@ -18,13 +18,15 @@ from aeroarm.errors import InputError, describe_validation_error
 from aeroarm.robot.allocation import Allocation
 from aeroarm.robot.description import Airframe, RobotDescription, Rotor
 from aeroarm.robot.urdf import read_urdf
+from aeroarm.schema import Real
+from aeroarm.tree import parse_yaml
 
 DEFAULT_ROBOT = "default"
 
 
 class RotorSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    position: tuple[float, float, float] = Field(description="rotor centre in the base frame (FLU) [m]")
+    position: tuple[Real, Real, Real] = Field(description="rotor centre in the base frame (FLU) [m]")
     spin: Literal["ccw", "cw"] = Field(description="propeller spin seen from above")
 
 
@@ -36,11 +38,11 @@ class AirframeSpec(BaseModel):
     base_link: str
     end_effector: str
     rotors: list[RotorSpec] = Field(min_length=4)
-    thrust_range: tuple[float, float]
-    yaw_moment_coefficient: float = Field(gt=0.0)
-    motor_time_constant: float | None = Field(default=None, gt=0.0)
-    joint_damping: float | dict[str, float] = 0.0
-    home_posture: list[float] | None = None
+    thrust_range: tuple[Real, Real]
+    yaw_moment_coefficient: Real = Field(gt=0.0)
+    motor_time_constant: Real | None = Field(default=None, gt=0.0)
+    joint_damping: Real | dict[str, Real] = 0.0
+    home_posture: list[Real] | None = None
 
     @field_validator("thrust_range")
     @classmethod
@@ -73,9 +75,11 @@ def load_robot(robot: str | Path | None = None) -> RobotDescription:
     if not path.is_file():
         raise InputError(f"{path}: file not found")
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = parse_yaml(path.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
         raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot be read as UTF-8 text ({exc.__class__.__name__})") from exc
     if not isinstance(raw, dict):
         raise InputError(f"{path}: expected a mapping of airframe fields")
     try:
@@ -87,6 +91,13 @@ def load_robot(robot: str | Path | None = None) -> RobotDescription:
     if spec.end_effector not in {link.name for link in links}:
         raise InputError(f"{path}: end_effector: frame '{spec.end_effector}' is not a link of {spec.urdf}")
     actuated = [j.name for j in joints if j.kind != "fixed"]
+    parent_joint = {j.child: j for j in joints}
+    link, moved = spec.end_effector, False
+    while link in parent_joint and not moved:
+        moved, link = parent_joint[link].kind != "fixed", parent_joint[link].parent
+    if actuated and not moved:
+        raise InputError(f"{path}: end_effector: no actuated joint moves '{spec.end_effector}' (it is fixed to the "
+                         "base); the end-effector task needs one between them")
     if not actuated:
         raise InputError(f"{path}: urdf: {spec.urdf} has no revolute or continuous joint; the end-effector task "
                          "needs at least one actuated arm joint")

@@ -13,6 +13,7 @@ import numpy as np
 from aeroarm.conventions import rpy_to_matrix
 from aeroarm.errors import InputError
 from aeroarm.robot.description import Inertial, Joint, Link
+from aeroarm.schema import MAX_MAGNITUDE
 
 
 def _floats(text: str | None, count: int, where: str) -> np.ndarray:
@@ -20,8 +21,9 @@ def _floats(text: str | None, count: int, where: str) -> np.ndarray:
         values = np.array((text or "").split(), dtype=float) if text else np.zeros(count)
     except ValueError:
         values = np.zeros(0)
-    if values.shape != (count,) or not np.all(np.isfinite(values)):
-        raise InputError(f"{where}: expected {count} finite numbers, got {text!r}")
+    if values.shape != (count,) or not np.all(np.isfinite(values)) or np.any(np.abs(values) > MAX_MAGNITUDE):
+        raise InputError(f"{where}: expected {count} finite numbers of magnitude at most {MAX_MAGNITUDE:.0e}, "
+                         f"got {text!r}")
     return values
 
 
@@ -43,8 +45,9 @@ def _attribute(element: ET.Element, name: str, where: str, default: float | None
         value = float(text)
     except ValueError as exc:
         raise InputError(f"{where}: attribute '{name}' must be a number, got {text!r}") from exc
-    if not np.isfinite(value):
-        raise InputError(f"{where}: attribute '{name}' must be a finite number, got {text!r}")
+    if not np.isfinite(value) or abs(value) > MAX_MAGNITUDE:
+        raise InputError(f"{where}: attribute '{name}' must be a finite number of magnitude at most "
+                         f"{MAX_MAGNITUDE:.0e}, got {text!r}")
     return value
 
 
@@ -103,6 +106,8 @@ def _joint(element: ET.Element, where: str) -> Joint:
         velocity = _attribute(limit, "velocity", f"{here}/limit", np.inf)
         if effort <= 0.0:
             raise InputError(f"{here}/limit effort: must be positive, got {effort}")
+        if velocity <= 0.0:
+            raise InputError(f"{here}/limit velocity: must be positive, got {velocity}")
     if kind != "fixed" and not np.isfinite(effort):
         raise InputError(f"{here}/limit effort: a torque limit is required for every actuated joint")
     return Joint(
@@ -121,7 +126,7 @@ def _joint(element: ET.Element, where: str) -> Joint:
 
 
 def read_urdf(path: Path, base_link: str) -> tuple[str, tuple[Link, ...], tuple[Joint, ...]]:
-    """Parse ``path`` into (robot name, links, joints ordered parents-first from ``base_link``)."""
+    """Parse ``path`` into (robot name, links, joints depth-first from ``base_link``, children in document order)."""
     if not path.is_file():
         raise InputError(f"{path}: file not found")
     try:
@@ -165,13 +170,14 @@ def read_urdf(path: Path, base_link: str) -> tuple[str, tuple[Link, ...], tuple[
             f"{where}: base link '{base_link}' inertial origin must be at the link origin "
             "(the base frame is the quadrotor's centre of mass)"
         )
+    # Depth first, children in document order: the order MuJoCo numbers the bodies of the same tree, so that q
+    # means the same joints in the plant and in the model.
     ordered: list[Joint] = []
-    stack = [base_link]
+    stack = list(reversed(children.get(base_link, [])))
     while stack:
-        parent = stack.pop(0)
-        for joint in children.get(parent, []):
-            ordered.append(joint)
-            stack.append(joint.child)
+        joint = stack.pop()
+        ordered.append(joint)
+        stack.extend(reversed(children.get(joint.child, [])))
     reached = {base_link} | {j.child for j in ordered}
     if reached != set(links):
         missing = sorted(set(links) - reached)

@@ -13,7 +13,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-Vec3 = tuple[float, float, float]
+from aeroarm.schema import Count, Real
+
+Vec3 = tuple[Real, Real, Real]
 Mat3 = tuple[Vec3, Vec3, Vec3]
 
 _IDENTITY_PERCENT: Mat3 = ((100.0, 0.0, 0.0), (0.0, 100.0, 0.0), (0.0, 0.0, 100.0))
@@ -27,18 +29,18 @@ class TriadParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    measurement_range: float = Field(default=math.inf, gt=0.0, allow_inf_nan=True,
+    measurement_range: float = Field(default=math.inf, gt=0.0, allow_inf_nan=True, strict=True,
                                      description="saturation |y| <= range [u]; inf: none")
-    resolution: float = Field(default=0.0, ge=0.0, description="quantisation step [u/LSB]; 0 disables it")
+    resolution: Real = Field(default=0.0, ge=0.0, description="quantisation step [u/LSB]; 0 disables it")
     constant_bias: Vec3 = (0.0, 0.0, 0.0)
     axes_misalignment: Mat3 = Field(
         default=_IDENTITY_PERCENT, description="MATLAB AxesMisalignment [%]; Gain = AxesMisalignment/100"
     )
-    noise_density: float = Field(default=0.0, ge=0.0, description="white-noise density [u/sqrt(Hz)]")
-    bias_instability: float = Field(default=0.0, ge=0.0, description="bias-instability drive std [u]")
-    bias_instability_numerator: tuple[float, ...] = Field(default=(1.0,), min_length=1)
-    bias_instability_denominator: tuple[float, ...] = Field(default=(1.0, -0.5), min_length=1)
-    random_walk: float = Field(default=0.0, ge=0.0, description="rate random walk [u*sqrt(Hz)]")
+    noise_density: Real = Field(default=0.0, ge=0.0, description="white-noise density [u/sqrt(Hz)]")
+    bias_instability: Real = Field(default=0.0, ge=0.0, description="bias-instability drive std [u]")
+    bias_instability_numerator: tuple[Real, ...] = Field(default=(1.0,), min_length=1)
+    bias_instability_denominator: tuple[Real, ...] = Field(default=(1.0, -0.5), min_length=1)
+    random_walk: Real = Field(default=0.0, ge=0.0, description="rate random walk [u*sqrt(Hz)]")
     noise_type: Literal["double-sided", "single-sided"] = "double-sided"
 
     @field_validator("bias_instability_denominator")
@@ -52,19 +54,19 @@ class TriadParams(BaseModel):
 class AccelerometerParams(TriadParams):
     """Accelerometer triad [m/s^2]; defaults: paper table (ICM-42688-P, docs/sensing.md#paper-parameters)."""
 
-    measurement_range: float = Field(default=156.9064, gt=0.0, allow_inf_nan=True)
-    resolution: float = Field(default=0.004787, ge=0.0)
-    noise_density: float = Field(default=6.86e-4, ge=0.0)
-    bias_instability: float = Field(default=1.0e-3, ge=0.0)
+    measurement_range: float = Field(default=156.9064, gt=0.0, allow_inf_nan=True, strict=True)
+    resolution: Real = Field(default=0.004787, ge=0.0)
+    noise_density: Real = Field(default=6.86e-4, ge=0.0)
+    bias_instability: Real = Field(default=1.0e-3, ge=0.0)
 
 
 class GyroscopeParams(TriadParams):
     """Gyroscope triad [rad/s]; defaults: paper table (ICM-42688-P, docs/sensing.md#paper-parameters)."""
 
-    measurement_range: float = Field(default=34.9066, gt=0.0, allow_inf_nan=True)
-    resolution: float = Field(default=0.001065, ge=0.0)
-    noise_density: float = Field(default=4.89e-5, ge=0.0)
-    bias_instability: float = Field(default=2.0e-4, ge=0.0)
+    measurement_range: float = Field(default=34.9066, gt=0.0, allow_inf_nan=True, strict=True)
+    resolution: Real = Field(default=0.001065, ge=0.0)
+    noise_density: Real = Field(default=4.89e-5, ge=0.0)
+    bias_instability: Real = Field(default=2.0e-4, ge=0.0)
 
 
 class IMUConfig(BaseModel):
@@ -75,7 +77,7 @@ class IMUConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    rate_hz: float = Field(default=200.0, gt=0.0, le=1e5)
+    rate_hz: Real = Field(default=200.0, gt=0.0, le=1e5)
     accelerometer: AccelerometerParams = AccelerometerParams()
     gyroscope: GyroscopeParams = GyroscopeParams()
     mount_position: Vec3 = (0.0, 0.0, 0.0)
@@ -90,11 +92,11 @@ class GNSSConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    rate_hz: float = Field(default=10.0, gt=0.0)
-    horizontal_position_accuracy: float = Field(default=0.02, ge=0.0, description="1-sigma [m]")
-    vertical_position_accuracy: float = Field(default=0.02, ge=0.0, description="1-sigma [m]")
-    velocity_accuracy: float = Field(default=0.05, ge=0.0, description="1-sigma [m/s]")
-    decay_factor: float = Field(default=0.999, ge=0.0, le=1.0, description="Gauss-Markov pole (matlab model)")
+    rate_hz: Real = Field(default=10.0, gt=0.0)
+    horizontal_position_accuracy: Real = Field(default=0.02, ge=0.0, description="1-sigma [m]")
+    vertical_position_accuracy: Real = Field(default=0.02, ge=0.0, description="1-sigma [m]")
+    velocity_accuracy: Real = Field(default=0.05, ge=0.0, description="1-sigma [m/s]")
+    decay_factor: Real = Field(default=0.999, ge=0.0, le=1.0, description="Gauss-Markov pole (matlab model)")
     model: Literal["matlab", "gaussian"] = "matlab"
 
 
@@ -103,7 +105,7 @@ class EncoderConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    bits: int = Field(default=12, ge=1)
+    bits: Count = Field(default=12, ge=1, le=32)
 
 
 class JointVelocityFilterConfig(BaseModel):
@@ -112,7 +114,7 @@ class JointVelocityFilterConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    time_constant_s: float = Field(default=0.02, ge=0.0)
+    time_constant_s: Real = Field(default=0.02, ge=0.0)
 
 
 def is_integer_ratio(numerator: float, denominator: float) -> bool:

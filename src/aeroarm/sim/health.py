@@ -1,10 +1,10 @@
 """Run health: when a run has lost tracking, what it warns about, and the pre-flight hover margin.
 
-Errors are on the true state against the reference (base position in the world frame, end effector in the base
-frame, Euclidean norms [m]), sampled at the control rate. A run is ``lost`` when either error stays above its
-``lost_*`` threshold for ``lost_after_s`` without a break; the run stops there. A run that finishes warns when
-an error peaked above its ``warn_*`` threshold, or when a rotor sat at a thrust bound on more than
-``warn_saturation_fraction`` of the control steps.
+Errors are on the true state against the reference (base position in the world frame and end effector in the
+base frame, Euclidean norms [m]; yaw, wrapped, absolute [rad]), sampled at the control rate. A run is ``lost``
+when an error stays above its ``lost_*`` threshold for ``lost_after_s`` without a break (the run stops there),
+or is above it when the run ends. A run that finishes warns when an error peaked above its ``warn_*``
+threshold, or when a rotor sat at a thrust bound on more than ``warn_saturation_fraction`` of the control steps.
 """
 
 from __future__ import annotations
@@ -12,54 +12,79 @@ from __future__ import annotations
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from aeroarm.schema import Real
+
 AT_BOUND_TOLERANCE_N = 1e-6
 """A commanded rotor thrust within this of a bound [N] counts as saturated."""
+
+
+TRACKED = (
+    ("base position", "base_error_m", "m"),
+    ("end-effector position", "ee_error_m", "m"),
+    ("yaw", "yaw_error_rad", "rad"),
+)
+"""(what, the suffix of its ``health`` fields, unit) of each error the health checks watch."""
 
 
 class HealthConfig(BaseModel):
     """Thresholds of the ``health`` section of a scenario (SI units)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    lost_base_error_m: float = Field(0.5, gt=0.0)
-    lost_ee_error_m: float = Field(0.15, gt=0.0)
-    lost_after_s: float = Field(1.0, gt=0.0)
-    warn_base_error_m: float = Field(0.15, gt=0.0)
-    warn_ee_error_m: float = Field(0.05, gt=0.0)
-    warn_saturation_fraction: float = Field(0.05, ge=0.0, le=1.0)
-    hover_margin: float = Field(0.1, ge=0.0, lt=0.5)
+    lost_base_error_m: Real = Field(0.5, gt=0.0)
+    lost_ee_error_m: Real = Field(0.15, gt=0.0)
+    lost_yaw_error_rad: Real = Field(1.0, gt=0.0)
+    lost_after_s: Real = Field(1.0, gt=0.0)
+    warn_base_error_m: Real = Field(0.15, gt=0.0)
+    warn_ee_error_m: Real = Field(0.05, gt=0.0)
+    warn_yaw_error_rad: Real = Field(0.75, gt=0.0)
+    warn_saturation_fraction: Real = Field(0.05, ge=0.0, le=1.0)
+    hover_margin: Real = Field(0.1, ge=0.0, lt=0.5)
     """Pre-flight: the static-hover thrust of every rotor must lie inside the thrust range shrunk by this
     fraction of its width at each end (and the static joint torques inside this fraction of their limits)."""
 
     @model_validator(mode="after")
     def _warn_below_lost(self):
-        for what in ("base", "ee"):
-            warn, lost = getattr(self, f"warn_{what}_error_m"), getattr(self, f"lost_{what}_error_m")
+        for _, key, unit in TRACKED:
+            warn, lost = getattr(self, f"warn_{key}"), getattr(self, f"lost_{key}")
             if warn > lost:
-                raise ValueError(f"warn_{what}_error_m ({warn} m) must not exceed lost_{what}_error_m ({lost} m)")
+                raise ValueError(f"warn_{key} ({warn} {unit}) must not exceed lost_{key} ({lost} {unit})")
         return self
+
+    def lost_thresholds(self) -> tuple[float, ...]:
+        """The ``lost_*`` thresholds in the order of :data:`TRACKED`."""
+        return tuple(getattr(self, f"lost_{key}") for _, key, _ in TRACKED)
 
 
 class TrackingMonitor:
-    """Online loss-of-tracking detector: feed it every control step's errors."""
+    """Online loss-of-tracking detector: feed it every control step's errors (in the order of :data:`TRACKED`)."""
 
     def __init__(self, config: HealthConfig) -> None:
-        self.config = config
-        self._since: dict[str, float | None] = {"base": None, "end-effector": None}
-        self._peak = {"base": 0.0, "end-effector": 0.0}
+        self.thresholds = config.lost_thresholds()
+        self.window = config.lost_after_s
+        self._since: list[float | None] = [None] * len(TRACKED)
+        self._peak = [0.0] * len(TRACKED)
+        self._now = [0.0] * len(TRACKED)
 
-    def update(self, t: float, base_error_m: float, ee_error_m: float) -> str | None:
+    def update(self, t: float, errors: tuple[float, ...]) -> str | None:
         """None while tracking holds; otherwise the cause (which error, how large, since when)."""
-        c = self.config
-        for name, error, threshold in (("base", base_error_m, c.lost_base_error_m),
-                                       ("end-effector", ee_error_m, c.lost_ee_error_m)):
+        for i, ((what, _, unit), error, threshold) in enumerate(zip(TRACKED, errors, self.thresholds)):
+            self._now[i] = error
             if not error > threshold:
-                self._since[name], self._peak[name] = None, 0.0
+                self._since[i], self._peak[i] = None, 0.0
                 continue
-            since = self._since[name] = t if self._since[name] is None else self._since[name]
-            self._peak[name] = max(self._peak[name], error)
-            if t - since >= c.lost_after_s - 1e-9:
-                return (f"tracking lost: {name} position error above {threshold} m for {c.lost_after_s} s "
-                        f"since t = {since:.3f} s ({error:.3f} m now, peak {self._peak[name]:.3f} m)")
+            since = self._since[i] = t if self._since[i] is None else self._since[i]
+            self._peak[i] = max(self._peak[i], error)
+            if t - since >= self.window - 1e-9:
+                return (f"tracking lost: {what} error above {threshold} {unit} for {self.window} s since "
+                        f"t = {since:.3f} s ({error:.3f} {unit} now, peak {self._peak[i]:.3f} {unit})")
+        return None
+
+    def finish(self) -> str | None:
+        """At the end of the run: the cause when an error is above its threshold there (the window cut short)."""
+        for (what, _, unit), since, now, threshold in zip(TRACKED, self._since, self._now, self.thresholds):
+            if since is not None:
+                return (f"tracking lost: {what} error above {threshold} {unit} at the end of the run (since "
+                        f"t = {since:.3f} s; {now:.3f} {unit} at the end)")
         return None
 
 
@@ -69,15 +94,15 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
 
 
-def error_warning(name: str, time: np.ndarray, error: np.ndarray, threshold: float) -> str | None:
-    """A warning when ``error`` [m] (per control step) peaked above ``threshold``: peak, when, how long above."""
+def error_warning(what: str, time: np.ndarray, error: np.ndarray, threshold: float, unit: str) -> str | None:
+    """A warning when ``error`` (per control step) peaked above ``threshold``: peak, when, how long above."""
     above = error > threshold
     if not above.any():
         return None
     peak = int(np.argmax(error))
     dt = float(time[1] - time[0]) if time.size > 1 else 0.0
     stretches = _runs(above)
-    return (f"{name} position error peaked at {error[peak]:.3f} m at t = {time[peak]:.2f} s (above {threshold} m "
+    return (f"{what} error peaked at {error[peak]:.3f} {unit} at t = {time[peak]:.2f} s (above {threshold} {unit} "
             f"for {dt * int(above.sum()):.2f} s in all, first at t = {time[stretches[0][0]]:.2f} s)")
 
 

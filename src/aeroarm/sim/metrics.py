@@ -8,13 +8,15 @@ trusted blindly (:func:`run_warnings`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
 from aeroarm.conventions import wrap_angle
 from aeroarm.robot.description import RobotDescription
-from aeroarm.sim.health import error_warning, saturation_warning
+from aeroarm.sim.health import TRACKED, error_warning, saturation_warning
 from aeroarm.sim.runner import RunLog
 from aeroarm.sim.scenario import Scenario
 
@@ -56,7 +58,24 @@ def estimation_metrics(a: Mapping[str, np.ndarray]) -> dict:
 
 
 def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
-    """The metrics of a run; ``robot`` is the true (plant) description."""
+    """The metrics of a run; ``robot`` is the true (plant) description. A value that is not finite (a run that
+    diverged) is null, so the metrics are standard JSON."""
+    with np.errstate(all="ignore"):  # non-finite values of a diverged run are expected here
+        return _finite(_metrics(scenario, robot, log))
+
+
+def _finite(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (recursively through dicts and lists)."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     a = log.columns()  # each column read when used: a long run's log is not held in memory at once
     header = {
         "scenario": scenario.name,
@@ -117,14 +136,17 @@ def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) ->
     }
     if "est_position" in a:
         metrics["estimation"] = estimation_metrics(a)
-    metrics["warnings"] = run_warnings(scenario, robot, metrics, a, base_error, ee_error)
+    metrics["warnings"] = run_warnings(scenario, robot, metrics, a, (np.linalg.norm(base_error, axis=1),
+                                                                     np.linalg.norm(ee_error, axis=1),
+                                                                     np.abs(yaw_error)))
     return metrics
 
 
 def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: Mapping[str, np.ndarray],
-                 base_error: np.ndarray, ee_error: np.ndarray) -> list[str]:
+                 errors: tuple[np.ndarray, ...]) -> list[str]:
     """Plain-language flags of a run that should not be trusted blindly (the status is unchanged): limit
-    overruns, QP fallbacks, large but bounded tracking errors and sustained rotor saturation, each with when."""
+    overruns, QP fallbacks, large but bounded tracking errors (``errors``: per step, in the order of
+    :data:`~aeroarm.sim.health.TRACKED`) and sustained rotor saturation, each with when."""
     time = a["time"]
     warnings = []
     for limit, count in metrics["violations"].items():
@@ -135,9 +157,8 @@ def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: 
         warnings.append(f"QP fallback on {int(fallback.sum())} control steps, first at "
                         f"t = {time[np.argmax(fallback)]:.2f} s (see qp_fallback in the log)")
     health = scenario.health
-    for name, error, threshold in (("base", base_error, health.warn_base_error_m),
-                                   ("end-effector", ee_error, health.warn_ee_error_m)):
-        warning = error_warning(name, time, np.linalg.norm(error, axis=1), threshold)
+    for (what, key, unit), error in zip(TRACKED, errors):
+        warning = error_warning(what, time, error, getattr(health, f"warn_{key}"), unit)
         if warning is not None:
             warnings.append(warning)
     airframe = robot.airframe

@@ -3,8 +3,9 @@
 - Reach: every end-effector waypoint, and the whole quintic path between consecutive waypoints (sampled so that
   consecutive samples are at most ``PATH_STEP_M`` apart), must be reachable by the true arm with its joints
   inside their limits less the controller's margin (bounded inverse kinematics, continued along the path).
-- Start: the initial base position and end effector within the ``health`` lost thresholds of the reference at
-  t = 0 (a run must not start lost).
+- Base reference: the thrust it needs has a direction, tilts less than 80 deg and fits the rotors' range.
+- Start: the initial base position, end effector and yaw within the ``health`` lost thresholds of the reference
+  at t = 0 (a run must not start lost).
 - Hover: at the start posture and at the posture found for every waypoint and path sample, the true robot's
   static-hover rotor thrusts must lie inside the thrust range shrunk by ``health.hover_margin`` of its width at
   each end, and the static joint torques inside (1 - hover_margin) of their limits.
@@ -18,15 +19,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroarm.conventions import E3, GRAVITY, wrap_angle
 from aeroarm.errors import InputError
 from aeroarm.model.check import static_hover_command
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.model.inverse_kinematics import closest_configuration, continue_configuration
 from aeroarm.reference.tasks import TaskReference
 from aeroarm.robot.description import RobotDescription
+from aeroarm.sim.health import TRACKED
 from aeroarm.sim.scenario import Scenario
 from aeroarm.state import RobotState
 
+MAX_TILT_DEG = 80.0
+"""The tilt beyond which a run counts as diverged (the runner's limit)."""
 REACH_TOLERANCE_M = 1e-4
 PATH_STEP_M = 5e-3
 OUT_OF_REACH_SAMPLES = 12
@@ -148,16 +153,43 @@ def check_hover(scenario: Scenario, robot: RobotDescription, model: ControllerMo
 
 
 def check_start(scenario: Scenario, arm: ControllerModel, q0: np.ndarray, reference: TaskReference) -> None:
-    """The run must not start lost: the initial base position and end effector (at ``q0``) within the ``health``
-    lost thresholds of the reference at t = 0."""
+    """The run must not start lost: the initial base position, end effector (at ``q0``) and yaw within the
+    ``health`` lost thresholds of the reference at t = 0."""
     health = scenario.health
-    base_ref, ee_ref = reference.base.evaluate(0.0)[0], reference.ee.evaluate(0.0)[0]
-    ee_start = arm.arm_kinematics(q0, np.zeros_like(q0))[0]
-    for what, offset, threshold, field in (
-        ("initial.base_position", np.linalg.norm(np.asarray(scenario.initial.base_position) - base_ref),
-         health.lost_base_error_m, "health.lost_base_error_m"),
-        ("initial.joints", np.linalg.norm(ee_start - ee_ref), health.lost_ee_error_m, "health.lost_ee_error_m"),
-    ):
+    sample = reference.at(0.0)
+    offsets = (np.linalg.norm(np.asarray(scenario.initial.base_position) - sample.base_pos),
+               np.linalg.norm(arm.arm_kinematics(q0, np.zeros_like(q0))[0] - sample.ee_pos),
+               abs(float(wrap_angle(sample.yaw - scenario.initial.yaw))))
+    fields = ("initial.base_position", "initial.joints", "initial.yaw")
+    for (_, key, unit), field, offset, threshold in zip(TRACKED, fields, offsets, health.lost_thresholds()):
         if offset > threshold:
-            raise InputError(f"{what}: the run starts {offset:.3f} m from its reference, more than {field} = "
-                             f"{threshold} m, so it would count as lost from the start; start closer or raise {field}")
+            raise InputError(f"{field}: the run starts {offset:.3f} {unit} from its reference, more than "
+                             f"health.lost_{key} = {threshold} {unit}, so it would count as lost from the start; "
+                             f"start closer or raise health.lost_{key}")
+
+
+def check_base_reference(scenario: Scenario, robot: RobotDescription, reference: TaskReference) -> None:
+    """The base reference must be flyable: along it (sampled at the control rate) the thrust it needs,
+    m (pddot_d + g e3), must have a defined direction (norm above ``controller.thrust_direction_min_norm``
+    per unit mass), tilt less than 80 degrees from vertical, and a magnitude the rotors can give inside their
+    range less ``health.hover_margin``."""
+    times = np.arange(0.0, scenario.duration_s + 0.5 / scenario.rates.control_hz, 1.0 / scenario.rates.control_hz)
+    specific = reference.base.evaluate(times)[2] + GRAVITY * E3
+    norm = np.linalg.norm(specific, axis=1)
+    airframe = robot.airframe
+    n, width, margin = len(airframe.rotors), airframe.thrust_max - airframe.thrust_min, scenario.health.hover_margin
+    total = robot.total_mass * norm
+    low, high = n * (airframe.thrust_min + margin * width), n * (airframe.thrust_max - margin * width)
+    tilt = np.degrees(np.arccos(np.clip(specific[:, 2] / np.maximum(norm, 1e-12), -1.0, 1.0)))
+    min_norm = scenario.controller.thrust_direction_min_norm
+    for bad, why in ((norm <= min_norm, lambda k: f"needs |pddot_d + g e3| = {norm[k]:.3f} m/s^2, not above "
+                                                  f"controller.thrust_direction_min_norm = {min_norm} m/s^2 (the "
+                                                  "thrust direction is undefined)"),
+                     (tilt >= MAX_TILT_DEG, lambda k: f"needs the thrust tilted {tilt[k]:.1f} deg from vertical "
+                                                      f"(a multirotor flips beyond {MAX_TILT_DEG:g} deg)"),
+                     ((total > high) | (total < low), lambda k: f"needs a total thrust of {total[k]:.2f} N, outside "
+                                                               f"[{low:.2f}, {high:.2f}] N (the rotors' range less "
+                                                               f"health.hover_margin = {margin:g})")):
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise InputError(f"reference.base: at t = {times[k]:.2f} s the base reference {why(k)}")

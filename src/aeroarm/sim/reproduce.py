@@ -60,7 +60,7 @@ def run_experiment(experiment: Experiment, directory: Path, overrides: list[str]
 
 
 def _ignore_interrupt() -> None:
-    """Workers leave Ctrl-C to the parent, which terminates them (no traceback from every worker)."""
+    """Workers leave Ctrl-C to the parent, which terminates them (also for a worker the pool starts later)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
@@ -76,7 +76,14 @@ def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overri
         build(_scenario(experiment, overrides))
     jobs = [(e, out / "runs" / e.key, overrides) for e in experiments]
     results = {}
-    with multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupt) as pool:
+    # Workers are started with Ctrl-C ignored (an ignored signal stays ignored across exec, so even a worker still
+    # importing never prints a traceback); the parent terminates them when it is interrupted.
+    interrupt = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupt)
+    finally:
+        signal.signal(signal.SIGINT, interrupt)
+    with pool:
         for key, metrics in pool.imap_unordered(_run_job, jobs):  # leaving the block terminates the workers
             results[key] = metrics
             if done is not None:

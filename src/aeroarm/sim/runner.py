@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from aeroarm.control.wbc import Command, WholeBodyController
-from aeroarm.conventions import E3, rot_z
+from aeroarm.conventions import E3, rot_z, wrap_angle, yaw_of
 from aeroarm.errors import InputError, SimulationError
 from aeroarm.io.log import StepLog
 from aeroarm.model.check import static_hover_command
@@ -33,16 +33,19 @@ from aeroarm.robot.description import RobotDescription
 from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
 from aeroarm.sim.health import TrackingMonitor
-from aeroarm.sim.preflight import Posture, check_hover, check_start, reachable_postures
+from aeroarm.sim.preflight import MAX_TILT_DEG, Posture, check_base_reference, check_hover, check_start, reachable_postures
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
 from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
 
-MAX_TILT_RAD = np.deg2rad(80.0)
+MAX_TILT_RAD = np.deg2rad(MAX_TILT_DEG)
 MAX_POSITION_M = 100.0
 MAX_RATE = 1e3
 JUMP_TOLERANCE_M = 1e-2
-"""Allowed gap [m] between a tick's base displacement and its trapezoidal velocity integral (plus 5 %)."""
+JUMP_ACCELERATION = 100.0
+"""A tick's base displacement may differ from its trapezoidal velocity integral by JUMP_TOLERANCE_M, plus 5 % of
+the displacement, plus what an acceleration change of JUMP_ACCELERATION [m/s^2] (10 g, beyond any multirotor in
+free flight) over the tick explains, 0.5 A dt^2; more is a non-physical jump."""
 
 @dataclass
 class RunLog:
@@ -99,9 +102,10 @@ def divergence(plant: MujocoPlant, previous: PlantState, truth: PlantState) -> s
     if np.abs(robot.nu).max() > MAX_RATE:
         return "velocity blow-up"
     moved = robot.position - previous.robot.position
-    expected = 0.5 * (truth.time - previous.time) * (robot.linear_velocity + previous.robot.linear_velocity)
+    dt = truth.time - previous.time
+    expected = 0.5 * dt * (robot.linear_velocity + previous.robot.linear_velocity)
     gap = float(np.linalg.norm(moved - expected))
-    if gap > JUMP_TOLERANCE_M + 0.05 * float(np.linalg.norm(moved)):
+    if gap > JUMP_TOLERANCE_M + 0.05 * float(np.linalg.norm(moved)) + 0.5 * JUMP_ACCELERATION * dt**2:
         return f"non-physical jump: the base moved {np.linalg.norm(moved):.3f} m, its velocity explains {gap:.3f} m less"
     return None
 
@@ -126,6 +130,7 @@ def build(scenario: Scenario) -> Setup:
         raise InputError(f"{where} = {lag} s is shorter than the physics step ({step} s), which cannot resolve it; "
                          "use null for ideal rotors")
     truth = dataclasses.replace(truth, airframe=airframe)
+    MujocoPlant(truth, timestep=step, integrator=scenario.integrator)  # MuJoCo accepts the robot
     u = scenario.uncertainty
     model = (
         perturb(truth, u.links, u.mass_scale, u.inertia_scale, u.drop_products_of_inertia) if u.enabled else truth
@@ -140,6 +145,7 @@ def build(scenario: Scenario) -> Setup:
     postures = reachable_postures(scenario, truth, arm, ee_home, reference)
     check_start(scenario, arm, q0, reference)
     check_hover(scenario, truth, arm, [Posture("the start posture (initial.joints)", q0), *postures])
+    check_base_reference(scenario, truth, reference)
     state = RobotState(
         np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0
     )
@@ -153,12 +159,13 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     setup = build(scenario) if setup is None else setup
     plant = MujocoPlant(setup.truth, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator)
     controller = WholeBodyController(ControllerModel(setup.model), scenario.controller, scenario.control_period)
-    steps = StepLog(log_path)
+    steps = StepLog(log_path, expected_steps=int(round(scenario.duration_s * scenario.rates.control_hz)) + 1)
     steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed)
     log = RunLog(steps)
     start = time.perf_counter()
     try:
-        _simulate(scenario, setup, plant, controller, log, progress)
+        with np.errstate(all="ignore"):  # a blow-up is detected and reported as such, not printed as warnings
+            _simulate(scenario, setup, plant, controller, log, progress)
     finally:
         log.wall_time_s = time.perf_counter() - start
         steps.attrs.update(status=log.status, cause=log.cause)
@@ -214,12 +221,14 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
                 log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
                 return
-            lost = monitor.update(t, float(np.linalg.norm(row["ref_base_position"] - row["base_position"])),
-                                  float(np.linalg.norm(row["ref_ee_position_base"] - row["ee_position_base"])))
+            lost = monitor.update(t, tracking_errors(truth, ref))
             if lost is not None:
                 log.status, log.cause = "lost", f"t = {t:.3f} s: {lost}"
                 return
         if k == n_ticks:
+            lost = monitor.finish()
+            if lost is not None:
+                log.status, log.cause = "lost", f"t = {t:.3f} s: {lost}"
             return
         previous, truth = truth, plant.step(command.thrusts, command.joint_torques, per_tick)
         cause = divergence(plant, previous, truth)
@@ -228,6 +237,15 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             return
         if progress is not None:
             progress(truth.time)
+
+
+def tracking_errors(truth: PlantState, ref: TaskSample) -> tuple[float, float, float]:
+    """|base position error| [m] (world), |end-effector error| [m] (base frame), |yaw error| [rad] (wrapped):
+    the errors :class:`~aeroarm.sim.health.TrackingMonitor` watches, on the true state."""
+    robot = truth.robot
+    return (float(np.linalg.norm(ref.base_pos - robot.position)),
+            float(np.linalg.norm(ref.ee_pos - truth.ee_position_base)),
+            abs(float(wrap_angle(ref.yaw - yaw_of(robot.rotation)))))
 
 
 def estimate_columns(sensing: SensingLoop, estimate: RobotState) -> dict:

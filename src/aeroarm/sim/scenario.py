@@ -12,25 +12,27 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from aeroarm.control.config import ControllerConfig
 from aeroarm.errors import InputError, describe_validation_error
-from aeroarm.tree import deep_merge, set_dotted
+from aeroarm.schema import Count, Real
+from aeroarm.tree import deep_merge, parse_yaml, set_dotted
 from aeroarm.estimation import check_gain_stability
 from aeroarm.sensors.config import check_rates, is_integer_ratio
 from aeroarm.sim.health import HealthConfig
 from aeroarm.sim.sensing import SensingConfig
 from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
+from aeroarm.robot.loader import DEFAULT_ROBOT
 
 BUNDLED = ("s1-setpoint", "s2-tracking", "s3-sensing")
 
-Point = tuple[float, float, float]
+Point = tuple[Real, Real, Real]
 
 
 class _Move(BaseModel):
     """One quintic move to ``target`` over [t_start, t_end] s (zero velocity and acceleration at both ends)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    t_start: float = Field(ge=0.0)
-    t_end: float = Field(gt=0.0)
+    t_start: Real = Field(ge=0.0)
+    t_end: Real = Field(gt=0.0)
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -44,7 +46,7 @@ class BaseMove(_Move):
 
 
 class YawMove(_Move):
-    target: float
+    target: Real
 
 
 class EndEffectorMove(_Move):
@@ -75,7 +77,7 @@ class BaseTrack(_Track):
 class YawTrack(_Track):
     """Desired yaw psi_d [rad] about world z (continuous, not wrapped)."""
 
-    start: float = 0.0
+    start: Real = 0.0
     segments: list[YawMove] = []
 
 
@@ -117,8 +119,8 @@ class Uncertainty(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     enabled: bool = True
     links: list[str] | None = None
-    mass_scale: float = Field(0.9, gt=0.0)
-    inertia_scale: float = Field(0.9, gt=0.0)
+    mass_scale: Real = Field(0.9, gt=0.0)
+    inertia_scale: Real = Field(0.9, gt=0.0)
     drop_products_of_inertia: bool = True
 
 
@@ -126,12 +128,14 @@ class ActuatorOverrides(BaseModel):
     """Changes to the robot's airframe for this scenario (plant and model alike); null keeps the robot's."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    thrust_range: tuple[float, float] | None = None
-    motor_time_constant: float | None = Field(None, gt=0.0)
+    thrust_range: tuple[Real, Real] | None = None
+    motor_time_constant: Real | None = Field(None, gt=0.0)
 
 
 MAX_PHYSICS_STEPS_PER_TICK = 100
 """Physics steps per loop tick are bounded: beyond this a step is far below anything the plant resolves."""
+BARRIER_GAIN_TIMES_PERIOD = 0.1
+"""The exponential joint-limit barrier holds its limits for gain * control period up to this."""
 NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]*$"
 
 
@@ -139,17 +143,17 @@ class Rates(BaseModel):
     """Physics step rate and control rate [Hz]."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    physics_hz: float = Field(1000.0, ge=1.0, le=1e6)
-    control_hz: float = Field(200.0, ge=1.0, le=1e4)
+    physics_hz: Real = Field(1000.0, ge=1.0, le=1e6)
+    control_hz: Real = Field(200.0, ge=1.0, le=1e4)
 
 
 class InitialState(BaseModel):
     """At rest; base position [m] (world), yaw [rad]; joints at the robot's home posture unless given."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    base_position: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    yaw: float = 0.0
-    joints: list[float] | None = None
+    base_position: tuple[Real, Real, Real] = (0.0, 0.0, 1.0)
+    yaw: Real = 0.0
+    joints: list[Real] | None = None
 
 
 class Scenario(BaseModel):
@@ -158,8 +162,8 @@ class Scenario(BaseModel):
     """A plain name (letters, digits, '.', '_', '-'): the default output folder is runs/NAME."""
     robot: str = "default"
     reference: ReferenceSpec = ReferenceSpec()
-    duration_s: float = Field(gt=0.0)
-    seed: int = Field(0, ge=0)
+    duration_s: Real = Field(gt=0.0)
+    seed: Count = Field(0, ge=0, lt=2**63)
     integrator: Literal["rk4", "euler", "implicitfast"] = "rk4"
     initial: InitialState = InitialState()
     uncertainty: Uncertainty = Uncertainty()
@@ -205,18 +209,27 @@ def _scenario_path(name_or_path: str, relative_to: Path | None = None) -> Path:
     return path
 
 
+def _anchor_robot(raw: dict[str, Any], folder: Path) -> None:
+    """A relative ``robot`` path is relative to ``folder`` (the scenario file's, or the current one for --set):
+    made absolute, so that the saved config.yaml names the same robot from anywhere."""
+    robot = raw.get("robot")
+    if isinstance(robot, str) and robot != DEFAULT_ROBOT and not Path(robot).is_absolute():
+        raw["robot"] = str((folder / robot).resolve())
+
+
 def _read_tree(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
     """The YAML mapping of ``path``, on top of its ``extends:`` parent (a bundled name or a relative path)."""
     if path.resolve() in seen:
         raise InputError(f"{path}: extends: circular chain of scenario files")
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        raw = parse_yaml(path.read_text(encoding="utf-8")) or {}
     except yaml.YAMLError as exc:
         raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from exc
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: cannot be read as UTF-8 text ({exc.__class__.__name__})") from exc
     if not isinstance(raw, dict):
         raise InputError(f"{path}: expected a mapping of scenario fields")
+    _anchor_robot(raw, path.parent)
     parent = raw.pop("extends", None)
     if parent is None:
         return raw
@@ -235,6 +248,13 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     A file may start from another with ``extends: NAME_OR_PATH``: its own fields merge on top (mappings key
     by key; lists, such as waypoint segments, are replaced whole).
     """
+    try:
+        return _load_scenario(name_or_path, overrides)
+    except RecursionError as exc:  # a 'extends' chain or a value nested thousands deep
+        raise InputError(f"{name_or_path}: nested too deeply (an extends chain or a value)") from exc
+
+
+def _load_scenario(name_or_path: str, overrides: list[str]) -> Scenario:
     path = _scenario_path(name_or_path)
     raw = _read_tree(path)
     for item in overrides:
@@ -242,10 +262,12 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
             raise InputError(f"--set {item}: expected key=value")
         key, text = item.split("=", 1)
         try:
-            value = yaml.safe_load(text)
+            value = parse_yaml(text)
         except yaml.YAMLError as exc:
             raise InputError(f"--set {item}: the value is not valid YAML") from exc
         set_dotted(raw, key.strip(), value)
+        if key.strip() == "robot":
+            _anchor_robot(raw, Path.cwd())
     try:
         scenario = Scenario.model_validate(raw)
     except ValidationError as exc:
@@ -272,6 +294,11 @@ def _check_schedule(scenario: Scenario, source: str) -> None:
     if scenario.physics_steps_per_tick > MAX_PHYSICS_STEPS_PER_TICK:
         raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) is more than "
                          f"{MAX_PHYSICS_STEPS_PER_TICK} physics steps per tick of {what} ({scenario.tick_hz} Hz)")
+    gain = scenario.controller.joint_limits.barrier_gain
+    if gain is not None and gain * scenario.control_period > BARRIER_GAIN_TIMES_PERIOD:
+        raise InputError(f"{source}: controller.joint_limits.barrier_gain ({gain} 1/s) times the control period "
+                         f"must be at most {BARRIER_GAIN_TIMES_PERIOD} (the barrier is exact only in continuous time): "
+                         f"at most {BARRIER_GAIN_TIMES_PERIOD / scenario.control_period:g} 1/s here")
 
 
 def scenario_yaml(scenario: Scenario) -> str:
