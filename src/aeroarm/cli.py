@@ -13,6 +13,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
+from aeroarm import interrupts
 from aeroarm.errors import InputError, SimulationError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
@@ -190,40 +191,40 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _Terminated(Exception):
-    """SIGTERM (``kill``, ``timeout``, a batch scheduler), raised where the program is so that cleanup runs."""
-
-
-def _terminate(signum: int, frame: object) -> None:
-    raise _Terminated()
+def _outcome(exc: BaseException) -> tuple[int, str] | None:
+    """The exit code and one-line message for an exception that ended a command; None for a bug (its traceback is
+    the report). A signal comes first whatever exception it turned into on its way up (library code may convert
+    it)."""
+    signum = interrupts.received()
+    if signum is not None:
+        code, what = (EXIT_INTERRUPTED, "interrupted") if signum == signal.SIGINT else (EXIT_TERMINATED, "terminated")
+        return code, f"aeroarm: {what}; nothing was written and earlier outputs are intact"
+    if isinstance(exc, InputError):
+        return EXIT_BAD_INPUT, f"aeroarm: error: {exc}"
+    if isinstance(exc, SimulationError):
+        return EXIT_FAILED, f"aeroarm: simulation failed: {exc}"
+    if isinstance(exc, OSError):  # the machine, not the input: a full disk, a vanished folder
+        where = f"{exc.filename}: " if exc.filename else ""
+        return EXIT_FAILED, (f"aeroarm: cannot write: {where}{exc.strerror or exc}; nothing was written and "
+                             "earlier outputs are intact")
+    return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
-    signal.signal(signal.SIGTERM, _terminate)
+    interrupts.install()
     try:
         return handler(args)
-    except InputError as exc:
-        print(f"aeroarm: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except SimulationError as exc:
-        print(f"aeroarm: simulation failed: {exc}", file=sys.stderr)
-        return EXIT_FAILED
-    except OSError as exc:  # the machine, not the input: a full disk, a vanished folder
-        where = f"{exc.filename}: " if exc.filename else ""
-        print(f"aeroarm: cannot write: {where}{exc.strerror or exc}; nothing was written and earlier outputs are "
-              "intact", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        print("aeroarm: interrupted; nothing was written and earlier outputs are intact", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except _Terminated:
-        print("aeroarm: terminated; nothing was written and earlier outputs are intact", file=sys.stderr)
-        return EXIT_TERMINATED
-    finally:  # the outputs are in place (or not) by now: a late signal must not turn the outcome into a crash
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    except (Exception, KeyboardInterrupt) as exc:
+        interrupts.commit()  # nothing more will be written: a second Ctrl-C must not interrupt the report
+        outcome = _outcome(exc)
+        if outcome is None:
+            raise
+        print(outcome[1], file=sys.stderr)
+        return outcome[0]
+    finally:  # the outcome is decided: a late signal must not turn it into a crash or a different exit code
+        interrupts.commit()
 
 
 if __name__ == "__main__":

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from pydantic import ValidationError
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # imported lazily: the CLI's own imports stay light so that an early Ctrl-C is handled
+    from pydantic import ValidationError
 
 
 class InputError(ValueError):

@@ -12,13 +12,13 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import sys
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from aeroarm import interrupts
 from aeroarm.errors import InputError
 from aeroarm.io.figures import write_figures
 from aeroarm.sim.metrics import compute_metrics
@@ -98,12 +98,13 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary folder
-        with _interrupts_held():
+        with interrupts.held():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}-old-", dir=out.parent)) if out.exists() else None
             if old is not None:
                 os.replace(out, old / out.name)
             os.replace(staging, out)
             swapped = True
+            interrupts.commit()
             if old is not None:
                 shutil.rmtree(old, ignore_errors=True)
                 if old.exists():
@@ -114,22 +115,6 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
             shutil.rmtree(staging, ignore_errors=True)
         if not swapped:
             _remove_empty(made)
-
-
-@contextmanager
-def _interrupts_held() -> Iterator[None]:
-    """Ctrl-C (SIGINT) and SIGTERM are ignored inside the block: once the swap starts, the output completes
-    (main thread only; elsewhere a no-op)."""
-    try:
-        previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
-    except ValueError:  # not the main thread: signals are not ours to handle
-        yield
-        return
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
 
 def _remove_empty(folders: list[Path]) -> None:
