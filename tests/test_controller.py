@@ -10,7 +10,7 @@ import pytest
 from aeroarm.conventions import rot_z, so3_exp
 from aeroarm.control.config import ControllerConfig
 from aeroarm.control.qp import DaqpSolver, QPProblem, QuadprogSolver
-from aeroarm.control.wbc import WholeBodyController
+from aeroarm.control.factory import make_controller
 from aeroarm.model import ControllerModel
 from aeroarm.plant import MujocoPlant
 from aeroarm.reference.quintic import QuinticTrajectory
@@ -49,7 +49,7 @@ def ee_home(robot):
 
 def test_applied_command_meets_every_limit_on_200_random_states(robot, ee_home) -> None:
     rng = np.random.default_rng(3)
-    controller = WholeBodyController(ControllerModel(robot), ControllerConfig(), DT)
+    controller = make_controller(ControllerConfig(), ControllerModel(robot), DT)
     fallbacks = 0
     for _ in range(200):
         state = random_flight_state(robot, rng)
@@ -61,16 +61,16 @@ def test_applied_command_meets_every_limit_on_200_random_states(robot, ee_home) 
         assert command.thrusts.max() <= robot.airframe.thrust_max + 1e-6
         assert np.all(np.abs(command.joint_torques) <= robot.torque_max + 1e-6)
         # The rotors realise exactly the commanded thrust and body torque.
-        wrench = controller.allocation.wrench(command.thrusts)
+        wrench = controller.actuators.allocation.wrench(command.thrusts)
         np.testing.assert_allclose(wrench[0], body_force[2], atol=1e-9)
         np.testing.assert_allclose(wrench[1:4], command.generalised_force[3:6], atol=1e-9)
-        fallbacks += command.fallback > 0
+        fallbacks += command.diagnostics["qp_fallback"] > 0
     assert fallbacks < 20
 
 
 def test_daqp_and_quadprog_agree(robot, ee_home) -> None:
     rng = np.random.default_rng(4)
-    controller = WholeBodyController(ControllerModel(robot), ControllerConfig(), DT)
+    controller = make_controller(ControllerConfig(), ControllerModel(robot), DT)
     daqp, quadprog = DaqpSolver(), QuadprogSolver()
     compared = 0
     for _ in range(50):
@@ -87,17 +87,17 @@ def test_daqp_and_quadprog_agree(robot, ee_home) -> None:
 def test_lowered_thrust_limit_becomes_active(robot, ee_home) -> None:
     """F_max = 6 N: the unconstrained optimum violates it, the constrained one meets it with an active row."""
     low = dataclasses.replace(robot, airframe=dataclasses.replace(robot.airframe, thrust_max=6.0))
-    controller = WholeBodyController(ControllerModel(low), ControllerConfig(), DT)
+    controller = make_controller(ControllerConfig(), ControllerModel(low), DT)
     state = RobotState(np.array([0.0, 0.0, 1.0]), np.eye(3), np.zeros(11), robot.airframe.home_posture)
     reference = TaskReference(QuinticTrajectory([0.5, 0.0, 2.0]), YawTrajectory(0.0), QuinticTrajectory(ee_home))
     controller.reset(state)
     built = controller.build_problem(state, reference.at(0.0))
-    thrust_map = controller.allocation.inverse @ built.force.thrust_and_torque_map()
+    thrust_map = controller.actuators.allocation.inverse @ built.inputs.force.thrust_and_torque_map()
 
     def thrusts(x):
-        return thrust_map @ (built.terms.mass @ x + built.force.bias)
+        return thrust_map @ (built.inputs.terms.mass @ x + built.inputs.force.bias)
 
-    free = DaqpSolver().solve(built.problem.without("thrust"))
+    free = DaqpSolver().solve(built.problem.without(["thrust"]))
     bounded = DaqpSolver().solve(built.problem)
     assert thrusts(free.x).max() > 6.0 + 1e-3
     assert thrusts(bounded.x).max() <= 6.0 + 1e-6
@@ -162,7 +162,7 @@ def test_passivity_velocity_error_decays_at_the_gain_rate(robot, ee_home) -> Non
     exact = dataclasses.replace(robot, airframe=dataclasses.replace(robot.airframe, joint_damping=np.zeros(5)))
     model = ControllerModel(exact)
     plant = MujocoPlant(exact)
-    controller = WholeBodyController(model, ControllerConfig(), DT)
+    controller = make_controller(ControllerConfig(), model, DT)
     state = RobotState(np.array([0.0, 0.0, 1.0]), np.eye(3), np.zeros(11), robot.airframe.home_posture)
     truth = plant.reset(state)
     controller.reset(state)
@@ -171,7 +171,7 @@ def test_passivity_velocity_error_decays_at_the_gain_rate(robot, ee_home) -> Non
     norms = []
     for k in range(60):
         command = controller.step(truth.robot, reference.at(k * DT))
-        s = command.integral_velocity_error
+        s = command.diagnostics["integral_velocity_error"]
         norms.append(np.sqrt(s @ model.evaluate(truth.robot).mass @ s))
         truth = plant.step(command.thrusts, command.joint_torques, 5)
     times = DT * np.arange(len(norms))

@@ -158,7 +158,7 @@ def test_rows_agree_with_bounds_and_skip_continuous_joints() -> None:
     rng = np.random.default_rng(5)
     q, dq = rng.uniform(-0.5, 0.5, 5), rng.uniform(-1.0, 1.0, 5)
     lb, ub = limit.bounds(q, dq)
-    g, h = limit.rows(q, dq)
+    g, h = limit.rows_at(q, dq)
     assert g.shape == (6, 11) and h.shape == (6,)
     assert not g[:, :6].any() and not g[:, [6, 9]].any()  # base and continuous joints untouched
     inside = 0
@@ -176,7 +176,7 @@ def test_rows_agree_with_bounds_and_skip_continuous_joints() -> None:
 
     every = JointPositionLimit(-ROBOT_Q_MAX, ROBOT_Q_MAX, DT, A, skip_continuous=False, n_base=0)
     np.testing.assert_array_equal(every.indices, np.arange(5))
-    assert every.rows(q, dq)[0].shape == (10, 5)
+    assert every.rows_at(q, dq)[0].shape == (10, 5)
 
 
 @pytest.mark.parametrize(

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from aeroarm.sim.metrics import compute_metrics
-from aeroarm.sim.reproduce import PAPER_REPORTED
+from aeroarm.experiments.reproduce import PAPER_REPORTED
 from aeroarm.sim.runner import build, run
 from aeroarm.sim.scenario import load_scenario
 

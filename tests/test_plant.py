@@ -9,7 +9,7 @@ import pytest
 
 from aeroarm.conventions import GRAVITY, rot_z, so3_exp
 from aeroarm.model import ControllerModel
-from aeroarm.model.check import static_hover_command
+from aeroarm.model.hover import static_hover_command
 from aeroarm.plant import MujocoPlant
 from aeroarm.state import RobotState
 

@@ -41,7 +41,8 @@ def _model_check(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
 
-    from aeroarm.io.run_dir import check_output_directory, simulate_into, staged_directory
+    from aeroarm.experiments.run_dir import simulate_into
+    from aeroarm.io.run_dir import check_output_directory, staged_directory
     from aeroarm.sim.runner import build
     from aeroarm.sim.scenario import load_scenario
 
@@ -73,7 +74,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _reproduce(args: argparse.Namespace) -> int:
     from aeroarm.io.run_dir import check_output_directory, staged_directory
-    from aeroarm.sim.reproduce import EXPERIMENTS, run_all, write_report
+    from aeroarm.experiments.reproduce import EXPERIMENTS, run_all, write_report
 
     out = check_output_directory(_out_path(args.out, None), "reproduce")
 
@@ -93,6 +94,36 @@ def _reproduce(args: argparse.Namespace) -> int:
         print(f"written to {out}")
     for key, cause in failed.items():
         print(f"aeroarm: {key}: simulation failed: {cause}", file=sys.stderr)
+    return EXIT_FAILED if failed else EXIT_OK
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from aeroarm.experiments.compare import controller_types, run_comparison, scenarios_per_controller, write_report
+    from aeroarm.io.run_dir import check_output_directory, staged_directory
+
+    overrides = list(args.set or [])
+    if args.seed is not None:
+        overrides.append(f"seed={args.seed}")
+    scenarios = scenarios_per_controller(args.scenario, controller_types(args.controllers), overrides)
+    name = next(iter(scenarios.values())).name
+    out = check_output_directory(_out_path(args.out, Path("runs") / f"compare-{name}"), "compare")
+
+    def done(kind: str, metrics: dict) -> None:
+        if not args.quiet:
+            print(f"  {kind:<20} {metrics['status']:<8} {metrics['wall_time_s']:6.1f} s", file=sys.stderr)
+
+    with staged_directory(out, "compare") as staging:
+        metrics, robot = run_comparison(staging, scenarios, workers=args.workers, done=done)
+        write_report(staging, name, metrics, robot)
+        table = (staging / "table.md").read_text()
+    if args.json:
+        print(json.dumps({"out": str(out), "table": str(out / "table.md"), "runs": metrics}))
+    else:
+        print(table)
+        print(f"written to {out}")
+    failed = {kind: m["cause"] for kind, m in metrics.items() if m["status"] != "ok"}
+    for kind, cause in failed.items():
+        print(f"aeroarm: {kind}: simulation {metrics[kind]['status']}: {cause}", file=sys.stderr)
     return EXIT_FAILED if failed else EXIT_OK
 
 
@@ -166,7 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
     check.set_defaults(handler=_model_check)
 
     run = commands.add_parser("run", help="run a scenario (bundled name or YAML file)")
-    run.add_argument("scenario", help="s1-setpoint, s2-tracking or a scenario YAML")
+    run.add_argument("scenario", help="a bundled scenario (s1-setpoint, s2-tracking, s3-sensing, s4-limits) or a YAML")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a field, e.g. controller.integral=false")
     run.add_argument("--seed", type=_seed, default=None, help="seed of every random draw (an integer >= 0)")
     run.add_argument("--out", default=None, help="run directory (default runs/NAME)")
@@ -182,6 +213,19 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--workers", type=_positive_int, default=2, help="parallel simulations (default 2)")
     reproduce.add_argument("--quiet", action="store_true", help="no per-run progress lines")
     reproduce.set_defaults(handler=_reproduce)
+
+    compare = commands.add_parser("compare", help="one scenario run by several controllers: a table and overlays")
+    compare.add_argument("scenario", help="a bundled scenario name or a scenario YAML")
+    compare.add_argument("--controllers", default=None, metavar="A,B,...",
+                         help="controller types, comma-separated (default: wbc-qp,wbc-unconstrained,geometric)")
+    compare.add_argument("--set", action="append", metavar="KEY=VALUE",
+                         help="override a field in every run (a controller.* field: in the types that have it)")
+    compare.add_argument("--seed", type=_seed, default=None, help="seed of every random draw (an integer >= 0)")
+    compare.add_argument("--out", default=None, help="output directory (default runs/compare-NAME)")
+    compare.add_argument("--json", action="store_true", help="print all metrics as JSON on the last line")
+    compare.add_argument("--workers", type=_positive_int, default=2, help="parallel simulations (default 2)")
+    compare.add_argument("--quiet", action="store_true", help="no per-run progress lines")
+    compare.set_defaults(handler=_compare)
 
     export = commands.add_parser("export", help="export a run's log for other tools")
     export.add_argument("run", help="run directory (or its log.h5)")

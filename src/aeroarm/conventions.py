@@ -21,6 +21,23 @@ E3 = np.array([0.0, 0.0, 1.0])
 Vector = NDArray[np.float64]
 Matrix = NDArray[np.float64]
 
+BASE_LINEAR = slice(0, 3)
+"""nu[BASE_LINEAR] = pdot_B, the base's linear velocity in the world frame [m/s] (also the world force in u)."""
+BASE_ANGULAR = slice(3, 6)
+"""nu[BASE_ANGULAR] = omega_B, the base's angular velocity in the base frame [rad/s] (also the base torque in u)."""
+BASE = slice(0, 6)
+"""The six base coordinates of nu (and of u)."""
+JOINTS = slice(6, None)
+"""nu[JOINTS] = qdot, the joint rates [rad/s] (also the joint torques in u)."""
+
+
+def selector(nv: int, block: slice) -> Matrix:
+    """The rows of the identity (nv x nv) that select one block of nu or u, e.g. ``selector(nv, JOINTS)``."""
+    rows = np.arange(nv)[block]
+    s = np.zeros((rows.size, nv))
+    s[np.arange(rows.size), rows] = 1.0
+    return s
+
 
 def skew(a: ArrayLike) -> Matrix:
     """S(a) with S(a) b = a x b."""

@@ -8,6 +8,10 @@ if TYPE_CHECKING:  # imported lazily: the CLI's own imports stay light so that a
     from pydantic import ValidationError
 
 
+UNKNOWN_TYPE = "unknown_type"
+"""The pydantic error type of a ``type`` that names no branch of a section (see the controller's)."""
+
+
 class InputError(ValueError):
     """Bad user input (file, field or value). The CLI prints it as one line and exits with code 2."""
 
@@ -17,11 +21,18 @@ class SimulationError(RuntimeError):
 
 
 def describe_validation_error(source: str, error: ValidationError) -> str:
-    """One line naming ``source`` (a file or section) and the first offending field of a pydantic error."""
+    """One line naming ``source`` (a file or section) and the first offending field of a pydantic error. A
+    ``type=NAME`` step in the location (the branch of a section chosen by its ``type``, such as the controller's)
+    is left out of the field's name and said in the message."""
     first = error.errors()[0]
-    field = ".".join(str(part) for part in first["loc"]) or "(top level)"
+    loc = [str(part) for part in first["loc"]]
+    chosen = [part.removeprefix("type=") for part in loc if part.startswith("type=")]
+    field = ".".join(part for part in loc if not part.startswith("type=")) or "(top level)"
     message = first["msg"].removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
-        message = "unknown key"
+        message = f"unknown key (type {chosen[-1]} does not take it)" if chosen else "unknown key"
+    if first["type"] == UNKNOWN_TYPE:  # a section whose type selects its fields
+        given = first["input"].get("type") if isinstance(first["input"], dict) else None
+        field, message = f"{field}.type", f"unknown type {given!r} ({message})"
     extra = f" (and {error.error_count() - 1} more)" if error.error_count() > 1 else ""
     return f"{source}: {field}: {message}{extra}"

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from importlib import resources
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
+from aeroarm.control.limits.joint_position import DEFAULT_MARGIN
 from aeroarm.conventions import GRAVITY
 from aeroarm.schema import Real
 from aeroarm.tree import deep_merge, parse_yaml
@@ -76,7 +77,7 @@ class JointLimitRows(BaseModel):
     exponential barrier."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    margin_rad: Real = Field(0.0262, ge=0.0)
+    margin_rad: Real = Field(DEFAULT_MARGIN, ge=0.0)
     braking_acceleration: Real = Field(40.0, gt=0.0)
     barrier_gain: Real | None = Field(None, gt=0.0)
 
@@ -100,13 +101,16 @@ def profile_values(name: str) -> dict[str, Any]:
 
 
 class ControllerConfig(BaseModel):
-    """The paper's whole-body QP controller (Section 3).
+    """The paper's whole-body QP controller (Section 3): ``type`` ``wbc-qp`` (with every limit row) or
+    ``wbc-unconstrained`` (the same law with the underactuation equality only, its command clipped to the
+    actuator limits afterwards: the ablation of the paper's constraints).
 
     ``profile`` picks the defaults: ``paper`` (the paper's table) or ``tuned`` (``profiles/tuned.yaml``);
     any field given explicitly overrides the profile's value.
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    type: Literal["wbc-qp", "wbc-unconstrained"] = "wbc-qp"
     profile: Literal["paper", "tuned"] = "paper"
     integral: bool = True
     solver: Literal["daqp", "quadprog"] = "daqp"
@@ -124,8 +128,16 @@ class ControllerConfig(BaseModel):
     def label(self) -> str:
         """The profile's name, with ", modified" when a field the profile sets was changed (integral and solver
         are choices of their own)."""
-        pure = ControllerConfig(profile=self.profile, integral=self.integral, solver=self.solver)
+        pure = ControllerConfig(type=self.type, profile=self.profile, integral=self.integral, solver=self.solver)
         return self.profile if pure == self else f"{self.profile}, modified"
+
+    joint_margin_field: ClassVar[str] = "controller.joint_limits.margin_rad"
+    """Where the joint-limit margin is set (named in pre-flight errors)."""
+
+    @property
+    def joint_margin_rad(self) -> float:
+        """The margin [rad] inside the joint limits this controller keeps to (pre-flight checks reach with it)."""
+        return self.joint_limits.margin_rad
 
     @model_validator(mode="before")
     @classmethod

@@ -7,7 +7,9 @@ and quadprog. Iteration counts are the solver's own: quadprog counts the equalit
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import daqp
 import numpy as np
@@ -37,19 +39,21 @@ class QPProblem:
     ) -> QPProblem:
         hessian = sum(h for h, _ in objectives)
         gradient = sum(c for _, c in objectives)
+        nv = hessian.shape[0]
         names = tuple(name for name, g, _ in inequalities for _ in range(g.shape[0]))
         return QPProblem(
             hessian=0.5 * (hessian + hessian.T),
             gradient=gradient,
-            eq_matrix=np.vstack([a for a, _ in equalities]),
-            eq_vector=np.concatenate([b for _, b in equalities]),
-            ineq_matrix=np.vstack([g for _, g, _ in inequalities]),
-            ineq_vector=np.concatenate([h for _, _, h in inequalities]),
+            eq_matrix=np.vstack([a for a, _ in equalities]) if equalities else np.zeros((0, nv)),
+            eq_vector=np.concatenate([b for _, b in equalities]) if equalities else np.zeros(0),
+            ineq_matrix=np.vstack([g for _, g, _ in inequalities]) if inequalities else np.zeros((0, nv)),
+            ineq_vector=np.concatenate([h for _, _, h in inequalities]) if inequalities else np.zeros(0),
             ineq_names=names,
         )
 
-    def without(self, name: str) -> QPProblem:
-        keep = np.array([n != name for n in self.ineq_names], dtype=bool)
+    def without(self, names: Sequence[str]) -> QPProblem:
+        """The problem without the inequality rows of the limits ``names``."""
+        keep = np.isin(self.ineq_names, list(names), invert=True) if self.ineq_names else np.zeros(0, dtype=bool)
         return QPProblem(
             self.hessian,
             self.gradient,
@@ -135,5 +139,14 @@ class QuadprogSolver:
         return QPSolution(np.array(x), True, "optimal", int(iterations[0]), (time.perf_counter() - start) * 1e6)
 
 
-def make_solver(name: str) -> DaqpSolver | QuadprogSolver:
+class QPSolver(Protocol):
+    """A QP solver: ``name`` and ``solve(problem) -> QPSolution``."""
+
+    name: str
+
+    def solve(self, problem: QPProblem) -> QPSolution:
+        """Solve ``problem``; ``ok`` False (and ``x`` None) when it cannot."""
+
+
+def make_solver(name: str) -> QPSolver:
     return {"daqp": DaqpSolver, "quadprog": QuadprogSolver}[name]()

@@ -42,18 +42,26 @@ def plot_series(ax: plt.Axes, time: np.ndarray, values: np.ndarray, color: str, 
                     linewidth=line.pop("linewidth", plt.rcParams["lines.linewidth"]), **line)
 
 
-def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], reference: np.ndarray, title: str,
-              ylabels: list[str], scale: float = 1.0) -> None:
-    """One panel per column of ``reference``: the reference dashed, then each labelled series."""
-    reference = reference.reshape(len(time), -1)
-    n = reference.shape[1]
+def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], reference: np.ndarray | None, title: str,
+              ylabels: list[str], scale: float = 1.0,
+              bounds: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+    """One panel per column: the reference (when given) dashed black, then each labelled series, and the
+    column's bounds (when given) dashed grey."""
+    first = next(iter(series.values())).reshape(len(time), -1)
+    n = first.shape[1]
     fig, axes = plt.subplots(n, 1, figsize=(6.4, 1.2 + 1.35 * n), sharex=True, squeeze=False)
     for i, ax in enumerate(axes[:, 0]):
-        plot_series(ax, time, scale * reference[:, i], "k", dashed=True, label="reference")
+        if reference is not None:
+            plot_series(ax, time, scale * reference.reshape(len(time), -1)[:, i], "k", dashed=True, label="reference")
         for k, (label, values) in enumerate(series.items()):
             plot_series(ax, time, scale * values.reshape(len(time), -1)[:, i], f"C{k}", label=label)
+        if bounds is not None:
+            for bound in (bounds[0][i], bounds[1][i]):
+                if np.isfinite(bound):
+                    ax.axhline(scale * bound, color="0.4", linestyle="--", linewidth=0.8)
         ax.set_ylabel(ylabels[i])
-    axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=1 + len(series), frameon=False)
+    entries = len(series) + (reference is not None)
+    axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=entries, frameon=False)
     fig.suptitle(title, fontsize=10)
     axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
@@ -150,18 +158,38 @@ def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotD
     return list(paths.values())
 
 
-def write_comparison(out_dir: Path, prefix: str, title: str, runs: dict[str, dict[str, np.ndarray]]) -> list[Path]:
+def write_comparison(out_dir: Path, prefix: str, title: str, runs: dict[str, Mapping[str, np.ndarray]],
+                     robot: RobotDescription | None = None) -> list[Path]:
     """Overlay figures ``PREFIX_{base_position,yaw,end_effector}.png`` of several runs of one scenario (e.g.
-    with and without the integral) against the common reference; ``runs`` maps a legend label to arrays."""
+    with and without the integral, or several controllers) against the common reference; ``runs`` maps a legend
+    label to arrays. With ``robot``, also ``PREFIX_{rotor_thrusts,joint_angles}.png``: one panel per rotor and
+    per joint, with its limits dashed. Runs that stopped early are drawn as far as they went."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    first = next(iter(runs.values()))
-    t = first["time"]
-    paths = [out_dir / f"{prefix}_{name}.png" for name in ("base_position", "yaw", "end_effector")]
+    longest = max(runs.values(), key=lambda a: len(a["time"]))
+    t = longest["time"]
+    names = ["base_position", "yaw", "end_effector"] + (["rotor_thrusts", "joint_angles"] if robot is not None else [])
+    paths = [out_dir / f"{prefix}_{name}.png" for name in names]
+
+    def padded(values: np.ndarray) -> np.ndarray:  # a run that stopped early: NaN (not drawn) after its end
+        out = np.full((len(t), *values.shape[1:]), np.nan)
+        out[:len(values)] = values
+        return out
+
     with plt.rc_context(STYLE):
-        _tracking(paths[0], t, {k: a["base_position"] for k, a in runs.items()}, first["ref_base_position"],
+        _tracking(paths[0], t, {k: padded(a["base_position"]) for k, a in runs.items()}, longest["ref_base_position"],
                   f"{title}: base position (world)", POSITION_LABELS)
-        _tracking(paths[1], t, {k: yaw_of_log(a) for k, a in runs.items()}, first["ref_yaw"], f"{title}: yaw",
-                  ["yaw [rad]"])
-        _tracking(paths[2], t, {k: a["ee_position_base"] for k, a in runs.items()}, first["ref_ee_position_base"],
-                  f"{title}: end-effector position (base frame)", MM_LABELS, 1e3)
+        _tracking(paths[1], t, {k: padded(yaw_of_log(a)) for k, a in runs.items()}, longest["ref_yaw"],
+                  f"{title}: yaw", ["yaw [rad]"])
+        _tracking(paths[2], t, {k: padded(a["ee_position_base"]) for k, a in runs.items()},
+                  longest["ref_ee_position_base"], f"{title}: end-effector position (base frame)", MM_LABELS, 1e3)
+        if robot is not None:
+            thrusts = {k: padded(a["thrusts"]) for k, a in runs.items()}
+            airframe = robot.airframe
+            n_rotors = len(airframe.rotors)
+            _tracking(paths[3], t, thrusts, None, f"{title}: rotor thrusts (limits dashed)",
+                      [f"F{i + 1} [N]" for i in range(n_rotors)],
+                      bounds=(np.full(n_rotors, airframe.thrust_min), np.full(n_rotors, airframe.thrust_max)))
+            _tracking(paths[4], t, {k: padded(a["q"]) for k, a in runs.items()}, None,
+                      f"{title}: joint angles (limits dashed)", [f"{j} [rad]" for j in robot.joint_names],
+                      bounds=(robot.q_min, robot.q_max))
     return paths

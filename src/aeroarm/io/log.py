@@ -126,9 +126,11 @@ class StepLog:
                 self._memory.setdefault(name, []).append(block.copy())
                 continue
             if name not in self._datasets:  # kept open: HDF5 writes when a handle closes, where errors are lost
+                inner = block.shape[1:]  # a zero-size dimension (e.g. a QP without inequality rows) cannot be chunked
                 self._datasets[name] = self._file.create_dataset(
-                    name, shape=(0, *block.shape[1:]), maxshape=(None, *block.shape[1:]),
-                    chunks=(self.chunk_steps, *block.shape[1:]), dtype=_TEXT if block.dtype == object else block.dtype)
+                    name, shape=(0, *inner), maxshape=(None, *(d if d else None for d in inner)),
+                    chunks=(self.chunk_steps, *(max(d, 1) for d in inner)),
+                    dtype=_TEXT if block.dtype == object else block.dtype)
             dataset = self._datasets[name]
             dataset.resize(dataset.shape[0] + rows, axis=0)
             dataset[-rows:] = block

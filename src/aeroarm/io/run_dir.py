@@ -2,7 +2,7 @@
 written atomically: the new output is staged in a hidden sibling folder and swapped in by renames, so an earlier
 output stays intact until the new one is complete, and nothing is left half-written when anything fails.
 
-Every output holds a manifest, ``.aeroarm.json``: its kind (``run``, ``reproduce``, ``export``) and the entries
+Every output holds a manifest, ``.aeroarm.json``: its kind (``run``, ``reproduce``, ``compare``, ``export``) and the entries
 aeroarm wrote. Only a folder whose manifest has the same kind, and which holds nothing else (but other aeroarm
 outputs, such as an export inside a run), is ever replaced.
 """
@@ -14,19 +14,15 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 from aeroarm import interrupts
 from aeroarm.errors import InputError
-from aeroarm.io.figures import write_figures
-from aeroarm.sim.metrics import compute_metrics
-from aeroarm.sim.runner import Setup, run
-from aeroarm.sim.scenario import Scenario, scenario_yaml
 
 MANIFEST = ".aeroarm.json"
-KINDS = ("run", "reproduce", "export")
+KINDS = ("run", "reproduce", "compare", "export")
 
 
 def _manifest(folder: Path) -> dict | None:
@@ -124,16 +120,3 @@ def _remove_empty(folders: list[Path]) -> None:
             folder.rmdir()
         except OSError:
             return
-
-
-def simulate_into(directory: Path, scenario: Scenario, setup: Setup,
-                  progress: Callable[[float], None] | None = None) -> dict:
-    """Run ``scenario`` (built as ``setup``) with its log streamed to ``directory/log.h5`` (an existing, empty
-    folder), then write config.yaml, metrics.json and figures/ beside it; return the metrics."""
-    log = run(scenario, directory / "log.h5", progress, setup)
-    metrics = compute_metrics(scenario, setup.truth, log)
-    (directory / "config.yaml").write_text(scenario_yaml(scenario))
-    (directory / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=False))
-    if log.steps.n_steps:  # a run that stopped before its first control step has nothing to plot
-        write_figures(directory / "figures", log.columns(), setup.truth)
-    return metrics

@@ -12,8 +12,8 @@ import numpy as np
 
 from aeroarm.conventions import GRAVITY, Matrix, Vector, quat_wxyz_to_matrix, so3_exp
 from aeroarm.model.dynamics import ControllerModel
+from aeroarm.model.hover import static_hover_command
 from aeroarm.plant.mujoco_plant import MujocoPlant
-from aeroarm.robot.allocation import Allocation
 from aeroarm.robot.description import RobotDescription
 from aeroarm.state import RobotState
 
@@ -83,14 +83,6 @@ class CheckReport:
             "tolerances": self.tolerances,
             "ok": self.ok,
         }
-
-
-def static_hover_command(model: ControllerModel, state: RobotState) -> tuple[Vector, Vector]:
-    """Rotor thrusts [N] and joint torques [N m] that balance the model's G at rest (u = G)."""
-    gravity = model.evaluate(state).gravity
-    f_z = float((state.rotation.T @ gravity[0:3])[2])
-    thrusts = Allocation(model.description.airframe).thrusts(np.concatenate([[f_z], gravity[3:6]]))
-    return thrusts, gravity[6:].copy()
 
 
 def check_model(description: RobotDescription, n_states: int = 100, seed: int = 0) -> CheckReport:

@@ -17,13 +17,13 @@ import numpy as np
 from aeroarm.conventions import wrap_angle
 from aeroarm.robot.description import RobotDescription
 from aeroarm.sim.health import TRACKED, error_warning, saturation_warning
-from aeroarm.sim.runner import RunLog
+from aeroarm.sim.recording import RunLog
 from aeroarm.sim.scenario import Scenario
 
 VIOLATION_TOLERANCE = 1e-6
 MEASURED_KEYS = ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "final_ee_error_m",
-                 "final_yaw_error_rad", "qp", "violations", "extremes", "wall_time_s", "real_time_factor",
-                 "control_step_us")
+                 "final_yaw_error_rad", "qp", "violations", "clipped_steps", "time_at_limit_s", "extremes",
+                 "wall_time_s", "real_time_factor", "control_step_us")
 """Keys that are null in the metrics of a run that stopped before its first logged control step."""
 
 
@@ -77,10 +77,13 @@ def _finite(value: Any) -> Any:
 
 def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     a = log.columns()  # each column read when used: a long run's log is not held in memory at once
+    controller = scenario.controller
     header = {
         "scenario": scenario.name,
         "seed": scenario.seed,
-        "controller": {"name": f"wbc-qp ({scenario.controller.label})", "integral": scenario.controller.integral},
+        "controller": {"type": log.controller_type, "name": log.controller,
+                       **({"integral": controller.integral}
+                          if hasattr(controller, "integral") and log.controller_type != "custom" else {})},
         "duration_s": 0.0,
         "status": log.status,
         "cause": log.cause,
@@ -107,19 +110,14 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
         "final_base_error_m": float(np.linalg.norm(base_error[-1])),
         "final_ee_error_m": float(np.linalg.norm(ee_error[-1])),
         "final_yaw_error_rad": float(abs(yaw_error[-1])),
-        "qp": {
-            "solver": scenario.controller.solver,
-            "iterations_mean": float(np.mean(a["qp_iterations"])),
-            "iterations_max": int(np.max(a["qp_iterations"])),
-            "solve_time_us_median": float(np.median(a["qp_solve_time_us"])),
-            "failures": int(np.sum(~a["qp_ok"])),
-            "fallbacks": int(np.sum(a["qp_fallback"] > 0)),
-        },
+        "qp": qp_metrics(a, getattr(controller, "solver", "")) if "qp_iterations" in a else None,
         "violations": {
             "thrust": int(np.sum(np.any((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol), axis=1))),
             "joint_torque": int(np.sum(np.any(np.abs(torques) > robot.torque_max + tol, axis=1))),
             "joint_position": int(np.sum(np.any((q > robot.q_max + tol) | (q < robot.q_min - tol), axis=1))),
         },
+        "clipped_steps": {group: int(np.sum(a[f"clipped_{group}"])) for group in ("thrust", "joint_torque")},
+        "time_at_limit_s": time_at_limit(a, robot, scenario.control_period),
         "extremes": {
             "thrust_min_N": float(thrusts.min()),
             "thrust_max_N": float(thrusts.max()),
@@ -142,6 +140,34 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     return metrics
 
 
+def qp_metrics(a: Mapping[str, np.ndarray], solver: str) -> dict:
+    """The QP's iterations, solve time, failures and fallbacks, and the fraction of control steps on which each
+    limit's rows were active (``active_NAME`` columns)."""
+    return {
+        "solver": solver,
+        "iterations_mean": float(np.mean(a["qp_iterations"])),
+        "iterations_max": int(np.max(a["qp_iterations"])),
+        "solve_time_us_median": float(np.median(a["qp_solve_time_us"])),
+        "failures": int(np.sum(~a["qp_ok"])),
+        "fallbacks": int(np.sum(a["qp_fallback"] > 0)),
+        "active_fraction": {key.removeprefix("active_"): float(np.mean(a[key] > 0))
+                            for key in sorted(a) if key.startswith("active_")},
+    }
+
+
+def time_at_limit(a: Mapping[str, np.ndarray], robot: RobotDescription, period: float) -> dict:
+    """Time [s] (control steps times the period) the applied command had a rotor thrust at a bound or a joint
+    torque at its limit (within 1e-6), and a joint within 1e-3 rad of its position limit (measured angle):
+    the same measure for every controller."""
+    airframe, tol = robot.airframe, VIOLATION_TOLERANCE
+    thrusts, torques, q = a["thrusts"], a["joint_torques"], a["q"]
+    at_thrust = np.any((thrusts >= airframe.thrust_max - tol) | (thrusts <= airframe.thrust_min + tol), axis=1)
+    at_torque = np.any(np.abs(torques) >= robot.torque_max - tol, axis=1)
+    at_position = np.any((q >= robot.q_max - 1e-3) | (q <= robot.q_min + 1e-3), axis=1)
+    return {group: float(np.sum(steps) * period) for group, steps in
+            (("thrust", at_thrust), ("joint_torque", at_torque), ("joint_position", at_position))}
+
+
 def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: Mapping[str, np.ndarray],
                  errors: tuple[np.ndarray, ...]) -> list[str]:
     """Plain-language flags of a run that should not be trusted blindly (the status is unchanged): limit
@@ -152,7 +178,7 @@ def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: 
     for limit, count in metrics["violations"].items():
         if count:
             warnings.append(f"{limit} limit exceeded on {count} control steps")
-    fallback = a["qp_fallback"] > 0
+    fallback = a["qp_fallback"] > 0 if "qp_fallback" in a else np.zeros(0, dtype=bool)
     if fallback.any():
         warnings.append(f"QP fallback on {int(fallback.sum())} control steps, first at "
                         f"t = {time[np.argmax(fallback)]:.2f} s (see qp_fallback in the log)")

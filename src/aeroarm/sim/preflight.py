@@ -21,7 +21,7 @@ import numpy as np
 
 from aeroarm.conventions import E3, GRAVITY, wrap_angle
 from aeroarm.errors import InputError
-from aeroarm.model.check import static_hover_command
+from aeroarm.model.hover import static_hover_command
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.model.inverse_kinematics import closest_configuration, continue_configuration
 from aeroarm.reference.tasks import TaskReference
@@ -48,12 +48,12 @@ class Posture:
 
 
 def joint_bounds(scenario: Scenario, robot: RobotDescription) -> tuple[np.ndarray, np.ndarray]:
-    """The joint range [rad] the controller keeps to: the limits less ``controller.joint_limits.margin_rad``."""
-    margin = scenario.controller.joint_limits.margin_rad
+    """The joint range [rad] the controller keeps to: the limits less its margin (``joint_margin_rad``)."""
+    margin = scenario.controller.joint_margin_rad
     q_min, q_max = robot.q_min + margin, robot.q_max - margin
     if np.any(q_min >= q_max):
         joint = robot.joint_names[int(np.argmax(q_min >= q_max))]
-        raise InputError(f"controller.joint_limits.margin_rad = {margin} rad leaves no range for joint '{joint}'")
+        raise InputError(f"{scenario.controller.joint_margin_field} = {margin} rad leaves no range for joint '{joint}'")
     return q_min, q_max
 
 
@@ -67,7 +67,7 @@ def reachable_postures(scenario: Scenario, robot: RobotDescription, arm: Control
     """Joint configurations reaching every end-effector waypoint and every sample of the paths between them, up
     to the end of the run (``duration_s``: later waypoints are never asked for)."""
     q_min, q_max = joint_bounds(scenario, robot)
-    margin = scenario.controller.joint_limits.margin_rad
+    margin = scenario.controller.joint_margin_rad
     (start_name, start), *targets = scenario.reference.end_effector.waypoints(ee_home)
     starts = [robot.airframe.home_posture]
     postures = [_waypoint_posture(arm, start_name, start, q_min, q_max, margin, starts)]

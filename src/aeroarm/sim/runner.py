@@ -1,8 +1,8 @@
 """The closed-loop runner: physics at physics_hz, control at control_hz with zero-order hold.
 
-The plant and the controller meet only here, through plain arrays. Each control step appends the true state,
-the reference, task errors, commands and QP diagnostics to the run's :class:`~aeroarm.io.log.StepLog` (streamed
-to ``log.h5`` when a path is given). The run stops with its time and cause when it
+The plant and the controller (any :class:`~aeroarm.control.controller.Controller`) meet only here, through plain
+arrays. Each control step appends a row (:mod:`aeroarm.sim.recording`) to the run's log (streamed to ``log.h5``
+when a path is given). The run stops with its time and cause when it
 
 - diverges: MuJoCo reports an unstable state, the state or a command is not finite, the base tilts beyond
   80 deg, |p_B| exceeds 100 m, a rate exceeds 1e3, or the base moves in a way its velocity cannot explain;
@@ -14,18 +14,18 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from functools import cached_property
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from aeroarm.control.wbc import Command, WholeBodyController
-from aeroarm.conventions import E3, rot_z, wrap_angle, yaw_of
+from aeroarm.control.controller import Controller
+from aeroarm.control.factory import make_controller
+from aeroarm.conventions import E3, Vector, rot_z, wrap_angle, yaw_of
 from aeroarm.errors import InputError, SimulationError
 from aeroarm.io.log import StepLog
-from aeroarm.model.check import static_hover_command
+from aeroarm.model.hover import static_hover_command
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState
 from aeroarm.reference.tasks import TaskReference, TaskSample
@@ -34,6 +34,7 @@ from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
 from aeroarm.sim.health import TrackingMonitor
 from aeroarm.sim.preflight import MAX_TILT_DEG, Posture, check_base_reference, check_hover, check_start, reachable_postures
+from aeroarm.sim.recording import RunLog, estimate_columns, step_columns
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
 from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
@@ -47,35 +48,6 @@ JUMP_ACCELERATION = 100.0
 the displacement, plus what an acceleration change of JUMP_ACCELERATION [m/s^2] (10 g, beyond any multirotor in
 free flight) over the tick explains, 0.5 A dt^2; more is a non-physical jump."""
 
-@dataclass
-class RunLog:
-    """A run's outcome: ``status`` ("ok", "lost", "diverged" or "failed") and its ``cause`` ("t = ... s: why"),
-    wall time, per-step controller timings and the :class:`StepLog`."""
-
-    steps: StepLog
-    status: str = "ok"
-    cause: str = ""
-    wall_time_s: float = 0.0
-    control_step_us: list[float] = field(default_factory=list)
-
-    def read(self, names: list[str] | tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
-        """Logged columns by name (all by default)."""
-        return self.steps.read(names)
-
-    def columns(self) -> Mapping[str, np.ndarray]:
-        """Logged columns read when looked up (what long runs use: only the columns in use are in memory)."""
-        return self.steps.columns()
-
-    @cached_property
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Every logged column (for short runs; long runs read the columns they need with :meth:`read`)."""
-        return self.read()
-
-    @property
-    def attrs(self) -> dict:
-        return self.steps.attrs
-
-
 @dataclass(frozen=True)
 class Setup:
     """What a scenario builds before it runs: true and controller-model descriptions, reference, initial state."""
@@ -84,6 +56,9 @@ class Setup:
     model: RobotDescription
     reference: TaskReference
     initial: RobotState
+    hover: tuple[Vector, Vector]
+    """Rotor thrusts [N] and joint torques [N m] that hold the true robot at rest at the initial state (the
+    command held before t = 0)."""
 
 
 def divergence(plant: MujocoPlant, previous: PlantState, truth: PlantState) -> str | None:
@@ -139,7 +114,7 @@ def build(scenario: Scenario) -> Setup:
     if q0.shape != (truth.n_joints,) or np.any(q0 < truth.q_min) or np.any(q0 > truth.q_max):
         raise InputError(f"initial.joints: expected {truth.n_joints} angles [rad] inside the joint limits "
                          f"{np.round(truth.q_min, 3).tolist()} .. {np.round(truth.q_max, 3).tolist()}, got {q0.tolist()}")
-    arm = ControllerModel(truth)
+    arm = ControllerModel(truth)  # the true robot's model: pre-flight checks and the hover command, built once
     ee_home, _, _ = arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
     reference = scenario.reference.build(ee_home)
     postures = reachable_postures(scenario, truth, arm, ee_home, reference)
@@ -149,35 +124,38 @@ def build(scenario: Scenario) -> Setup:
     state = RobotState(
         np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0
     )
-    return Setup(truth, model, reference, state)
+    return Setup(truth, model, reference, state, static_hover_command(arm, state))
 
 
 def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[float], None] | None = None,
-        setup: Setup | None = None) -> RunLog:
-    """Simulate ``scenario`` (built by :func:`build` unless ``setup`` is given); the log is streamed to
+        setup: Setup | None = None, controller: Controller | None = None) -> RunLog:
+    """Simulate ``scenario`` (built by :func:`build` unless ``setup`` is given) with ``controller`` (by default
+    the one ``scenario.controller`` configures, on the controller's model of the robot); the log is streamed to
     ``log_path`` (HDF5) or kept in memory. Stops early, with a status other than ``ok``, as the module says."""
     setup = build(scenario) if setup is None else setup
     plant = MujocoPlant(setup.truth, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator)
-    controller = WholeBodyController(ControllerModel(setup.model), scenario.controller, scenario.control_period)
+    kind = scenario.controller.type if controller is None else "custom"
+    if controller is None:
+        controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)
     steps = StepLog(log_path, expected_steps=int(round(scenario.duration_s * scenario.rates.control_hz)) + 1)
-    steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed)
-    log = RunLog(steps)
+    steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed, controller=controller.name)
+    log = RunLog(steps, controller.name, kind)
     start = time.perf_counter()
     try:
         with np.errstate(all="ignore"):  # a blow-up is detected and reported as such, not printed as warnings
             _simulate(scenario, setup, plant, controller, log, progress)
     finally:
         log.wall_time_s = time.perf_counter() - start
-        steps.attrs.update(status=log.status, cause=log.cause)
+        steps.attrs.update(status=log.status, cause=log.cause, **controller.attrs)
         steps.close()
     return log
 
 
-def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: WholeBodyController, log: RunLog,
+def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: Controller, log: RunLog,
               progress: Callable[[float], None] | None) -> None:
     """The multi-rate loop; sets ``log.status`` and ``log.cause`` when it stops early."""
     # At rest means hovering before t = 0: the held command (and the rotor-lag state) balance the true gravity.
-    truth = plant.reset(setup.initial, *static_hover_command(ControllerModel(setup.truth), setup.initial))
+    truth = plant.reset(setup.initial, *setup.hover)
     cause = plant.instability()
     if cause is not None:
         log.status, log.cause = "diverged", f"t = 0.000 s: MuJoCo: {cause}"
@@ -212,11 +190,9 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
                 log.status, log.cause = "failed", f"t = {t:.3f} s: {exc}"
                 return
             log.control_step_us.append((time.perf_counter() - tick) * 1e6)
-            if "qp_active_rows" not in log.attrs:  # constant over the run: once
-                log.attrs["qp_active_rows"] = ",".join(command.row_names)
             row = step_columns(t, truth, ref, command)
             if sensing is not None:
-                row |= estimate_columns(sensing, estimate)
+                row |= estimate_columns(estimate, sensing.navigation.gyro_bias)
             log.steps.add(**row)
             if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
                 log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
@@ -246,45 +222,3 @@ def tracking_errors(truth: PlantState, ref: TaskSample) -> tuple[float, float, f
     return (float(np.linalg.norm(ref.base_pos - robot.position)),
             float(np.linalg.norm(ref.ee_pos - truth.ee_position_base)),
             abs(float(wrap_angle(ref.yaw - yaw_of(robot.rotation)))))
-
-
-def estimate_columns(sensing: SensingLoop, estimate: RobotState) -> dict:
-    """The state the estimators produced at this control step (the controller's input when fed back)."""
-    return {
-        "est_position": estimate.position,
-        "est_rotation": estimate.rotation,
-        "est_nu": estimate.nu,
-        "est_q": estimate.q,
-        "est_gyro_bias": sensing.navigation.gyro_bias,
-    }
-
-
-def step_columns(t: float, truth: PlantState, ref: TaskSample, command: Command) -> dict:
-    """One control step's row of the log: true state, reference, commands and QP diagnostics."""
-    robot = truth.robot
-    return {
-        "time": t,
-        "base_position": robot.position,
-        "rotation": robot.rotation,
-        "nu": robot.nu,
-        "q": robot.q,
-        "ee_position_base": truth.ee_position_base,
-        "ref_base_position": np.asarray(ref.base_pos),
-        "ref_yaw": float(ref.yaw),
-        "ref_ee_position_base": np.asarray(ref.ee_pos),
-        "thrusts": command.thrusts,
-        "joint_torques": command.joint_torques,
-        "generalised_force": command.generalised_force,
-        "integral_velocity_error": command.integral_velocity_error,
-        "qp_iterations": command.qp_iterations,
-        "qp_solve_time_us": command.qp_solve_time_us,
-        "qp_status": command.qp_status,
-        "qp_ok": command.fallback == 0,
-        "qp_fallback": command.fallback,
-        "qp_active": command.active_set,
-        "active_thrust": command.active_count("thrust"),
-        "active_joint_torque": command.active_count("joint_torque"),
-        "active_joint_position": command.active_count("joint_position"),
-        "integral_saturated": command.integral_saturated,
-        **{f"task_error_{task.name}": task.error for task in command.tasks},
-    }

@@ -11,6 +11,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from aeroarm.control.config import ControllerConfig
+from aeroarm.control.factory import ControllerSpec
 from aeroarm.errors import InputError, describe_validation_error
 from aeroarm.schema import Count, Real
 from aeroarm.tree import deep_merge, parse_yaml, set_dotted
@@ -22,7 +23,7 @@ from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
 from aeroarm.robot.loader import DEFAULT_ROBOT
 
-BUNDLED = ("s1-setpoint", "s2-tracking", "s3-sensing")
+BUNDLED = ("s1-setpoint", "s2-tracking", "s3-sensing", "s4-limits")
 
 Point = tuple[Real, Real, Real]
 
@@ -169,7 +170,8 @@ class Scenario(BaseModel):
     uncertainty: Uncertainty = Uncertainty()
     actuators: ActuatorOverrides = ActuatorOverrides()
     rates: Rates = Rates()
-    controller: ControllerConfig = ControllerConfig()
+    controller: ControllerSpec = ControllerConfig()
+    """The controller, by its ``type`` (wbc-qp by default; :mod:`aeroarm.control.factory`)."""
     sensing: SensingConfig = SensingConfig()
     health: HealthConfig = HealthConfig()
 
@@ -242,6 +244,11 @@ def _read_tree(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
     return deep_merge(_read_tree(parent_path, (*seen, path.resolve())), raw)
 
 
+def scenario_tree(name_or_path: str) -> dict[str, Any]:
+    """The YAML mapping of a bundled name or a scenario file, its ``extends`` chain merged, before validation."""
+    return _read_tree(_scenario_path(name_or_path))
+
+
 def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     """A bundled scenario name or a YAML path, with ``key.sub=value`` overrides (values parsed as YAML).
 
@@ -294,7 +301,7 @@ def _check_schedule(scenario: Scenario, source: str) -> None:
     if scenario.physics_steps_per_tick > MAX_PHYSICS_STEPS_PER_TICK:
         raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) is more than "
                          f"{MAX_PHYSICS_STEPS_PER_TICK} physics steps per tick of {what} ({scenario.tick_hz} Hz)")
-    gain = scenario.controller.joint_limits.barrier_gain
+    gain = scenario.controller.joint_limits.barrier_gain if isinstance(scenario.controller, ControllerConfig) else None
     if gain is not None and gain * scenario.control_period > BARRIER_GAIN_TIMES_PERIOD:
         raise InputError(f"{source}: controller.joint_limits.barrier_gain ({gain} 1/s) times the control period "
                          f"must be at most {BARRIER_GAIN_TIMES_PERIOD} (the barrier is exact only in continuous time): "

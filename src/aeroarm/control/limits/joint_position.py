@@ -16,16 +16,21 @@ Two constructions, usable alone or together (then the tighter of the two on each
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from aeroarm.conventions import Matrix, Vector
 
+if TYPE_CHECKING:
+    from aeroarm.control.step_inputs import StepInputs
+
 AccelerationBounds = tuple[NDArray[np.float64], NDArray[np.float64]]
 """(lb, ub) on the joint accelerations [rad/s^2]."""
 
-DEFAULT_MARGIN: float = float(np.deg2rad(1.5))
-"""Default margin on q_min/q_max: 1.5 deg = 0.0262 rad (1-2 deg recommended,
+DEFAULT_MARGIN: float = 0.0262
+"""Default margin on q_min/q_max [rad], the one default for every controller: 1.5 deg rounded to 0.0262 rad (1-2 deg recommended,
 docs/controller.md#margins-continuous-joints-and-conflicts)."""
 
 CONTINUOUS_RANGE_TOLERANCE: float = 1e-6
@@ -141,6 +146,9 @@ class JointPositionLimit:
     """
 
     name: str = "joint_position"
+    equality: bool = False
+    relaxable: bool = True
+    """Dropped when the QP is infeasible with these rows (they can conflict with the torque rows)."""
 
     def __init__(
         self,
@@ -229,7 +237,11 @@ class JointPositionLimit:
         ub = np.min([c[1] for c in candidates], axis=0)
         return resolve_conflicts(lb, ub)
 
-    def rows(self, q: ArrayLike, dq: ArrayLike) -> tuple[Matrix, Vector]:
+    def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
+        """(G, h) at the state's joint angles and rates (:meth:`rows_at`)."""
+        return self.rows_at(inputs.state.q, inputs.state.dq)
+
+    def rows_at(self, q: ArrayLike, dq: ArrayLike) -> tuple[Matrix, Vector]:
         """(G, h) with ``G @ nu_dot <= h``; G is ``[S; -S]`` (2k x (n_base + n_joints)), h = ``[ub; -lb]``.
 
         G is the same read-only array on every call.

@@ -2,15 +2,25 @@
 
 from __future__ import annotations
 
-import numpy as np
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from aeroarm.control.limits.wrench import AffineForce, box_rows
-from aeroarm.conventions import Matrix, Vector
+from aeroarm.control.limits.wrench import box_rows
+from aeroarm.conventions import JOINTS, Matrix, Vector, selector
+
+if TYPE_CHECKING:
+    from aeroarm.control.step_inputs import StepInputs
 
 
-def joint_torque_rows(force: AffineForce, torque_max: Vector) -> tuple[Matrix, Vector]:
-    n = torque_max.size
-    selector = np.zeros((n, force.bias.size))
-    selector[:, 6:] = np.eye(n)
-    a, b = force.rows(selector)
-    return box_rows(a, b, -torque_max, torque_max)
+@dataclass(frozen=True)
+class JointTorqueLimit:
+    """|joint torque| <= torque_max [N m], per joint."""
+
+    torque_max: Vector
+    name: str = "joint_torque"
+    equality: bool = False
+    relaxable: bool = False
+
+    def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
+        a, b = inputs.force.rows(selector(inputs.force.bias.size, JOINTS))
+        return box_rows(a, b, -self.torque_max, self.torque_max)

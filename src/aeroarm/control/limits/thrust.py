@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from aeroarm.control.limits.wrench import AffineForce, box_rows
 from aeroarm.conventions import Matrix, Vector
 from aeroarm.robot.allocation import Allocation
+
+if TYPE_CHECKING:
+    from aeroarm.control.step_inputs import StepInputs
 
 
 def rotor_thrust_map(allocation: Allocation, force: AffineForce) -> Matrix:
@@ -14,7 +20,18 @@ def rotor_thrust_map(allocation: Allocation, force: AffineForce) -> Matrix:
     return allocation.inverse @ force.thrust_and_torque_map()
 
 
-def thrust_rows(allocation: Allocation, force: AffineForce, f_min: float, f_max: float) -> tuple[Matrix, Vector]:
-    a, b = force.rows(rotor_thrust_map(allocation, force))
-    n = allocation.n_rotors
-    return box_rows(a, b, np.full(n, f_min), np.full(n, f_max))
+@dataclass(frozen=True)
+class ThrustLimit:
+    """Every rotor's thrust inside [thrust_min, thrust_max] [N]."""
+
+    allocation: Allocation
+    thrust_min: float
+    thrust_max: float
+    name: str = "thrust"
+    equality: bool = False
+    relaxable: bool = False
+
+    def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
+        a, b = inputs.force.rows(rotor_thrust_map(self.allocation, inputs.force))
+        n = self.allocation.n_rotors
+        return box_rows(a, b, np.full(n, self.thrust_min), np.full(n, self.thrust_max))

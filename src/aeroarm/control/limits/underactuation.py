@@ -2,15 +2,28 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from aeroarm.control.limits.wrench import AffineForce
-from aeroarm.conventions import Matrix, Vector
+from aeroarm.conventions import BASE_LINEAR, Matrix, Vector
+
+if TYPE_CHECKING:
+    from aeroarm.control.step_inputs import StepInputs
 
 
-def underactuation_equality(force: AffineForce) -> tuple[Matrix, Vector]:
-    """(A_eq, b_eq) with A_eq nu_dot = b_eq."""
-    selector = np.zeros((2, force.bias.size))
-    selector[:, 0:3] = force.rotation.T[0:2]
-    a, b = force.rows(selector)
-    return a, -b
+@dataclass(frozen=True)
+class UnderactuationLimit:
+    """The rotors push along body z only: the equality rows every multirotor controller here keeps."""
+
+    name: str = "underactuation"
+    equality: bool = True
+    relaxable: bool = False
+
+    def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
+        force = inputs.force
+        select = np.zeros((2, force.bias.size))
+        select[:, BASE_LINEAR] = force.rotation.T[0:2]
+        a, b = force.rows(select)
+        return a, -b

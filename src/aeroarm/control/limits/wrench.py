@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeroarm.conventions import E3, Matrix, Vector
+from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, E3, Matrix, Vector
 
 
 @dataclass(frozen=True)
@@ -21,8 +21,8 @@ class AffineForce:
     def thrust_and_torque_map(self) -> Matrix:
         """P_B = [e3^T R^T S_f; S_tau] (4 x nv): [f_z; tau_b] = P_B u (paper eqs. thrust_expression, torque_expression)."""
         p = np.zeros((4, self.bias.size))
-        p[0, 0:3] = self.rotation @ E3
-        p[1:4, 3:6] = np.eye(3)
+        p[0, BASE_LINEAR] = self.rotation @ E3
+        p[1:4, BASE_ANGULAR] = np.eye(3)
         return p
 
     def rows(self, selector: Matrix) -> tuple[Matrix, Vector]:

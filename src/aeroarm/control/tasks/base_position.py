@@ -2,21 +2,31 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from aeroarm.control.tasks.rows import TaskRows, base_selector, pd_target
-from aeroarm.conventions import Vector
-from aeroarm.reference.tasks import TaskSample
-from aeroarm.state import RobotState
+from aeroarm.control.step_inputs import StepInputs
+from aeroarm.control.tasks.rows import RowTask, TaskRows, pd_target
+from aeroarm.conventions import BASE_LINEAR, Vector, selector
 
 
-def base_position_task(state: RobotState, ref: TaskSample, kp: Vector, kv: Vector, weight: Vector) -> TaskRows:
-    target = pd_target(ref.base_acc, ref.base_vel, state.linear_velocity, ref.base_pos, state.position, kp, kv)
-    return TaskRows(
-        name="base_position",
-        jacobian=base_selector(state.nu.size, slice(0, 3)),
-        drift=np.zeros(3),
-        target=target,
-        weight=weight,
-        error=ref.base_pos - state.position,
-    )
+@dataclass(frozen=True)
+class BasePositionTask(RowTask):
+    """Gains kp [1/s^2], kv [1/s] and weight per world axis."""
+
+    kp: Vector
+    kv: Vector
+    weight: Vector
+    name: str = "base_position"
+
+    def target(self, inputs: StepInputs) -> Vector:
+        """pddot*_B [m/s^2], world frame."""
+        state, ref = inputs.state, inputs.reference
+        return pd_target(ref.base_acc, ref.base_vel, state.linear_velocity, ref.base_pos, state.position,
+                         self.kp, self.kv)
+
+    def rows(self, inputs: StepInputs) -> TaskRows:
+        state = inputs.state
+        return TaskRows(self.name, selector(state.nu.size, BASE_LINEAR), np.zeros(3), self.target(inputs),
+                        self.weight, inputs.reference.base_pos - state.position)

@@ -2,20 +2,29 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from aeroarm.control.tasks.rows import TaskRows, pd_target
-from aeroarm.conventions import Vector
-from aeroarm.model.dynamics import ModelTerms
-from aeroarm.reference.tasks import TaskSample
-from aeroarm.state import RobotState
+from aeroarm.control.step_inputs import StepInputs
+from aeroarm.control.tasks.rows import RowTask, TaskRows, pd_target
+from aeroarm.conventions import JOINTS, Vector
 
 
-def end_effector_task(
-    state: RobotState, terms: ModelTerms, ref: TaskSample, kp: Vector, kv: Vector, weight: Vector
-) -> TaskRows:
-    jacobian = np.zeros((3, state.nu.size))
-    jacobian[:, 6:] = terms.ee_jacobian_base
-    velocity = terms.ee_jacobian_base @ state.dq
-    target = pd_target(ref.ee_acc, ref.ee_vel, velocity, ref.ee_pos, terms.ee_position_base, kp, kv)
-    return TaskRows("end_effector", jacobian, terms.ee_drift_base, target, weight, ref.ee_pos - terms.ee_position_base)
+@dataclass(frozen=True)
+class EndEffectorTask(RowTask):
+    """Gains kp [1/s^2], kv [1/s] and weight per base-frame axis."""
+
+    kp: Vector
+    kv: Vector
+    weight: Vector
+    name: str = "end_effector"
+
+    def rows(self, inputs: StepInputs) -> TaskRows:
+        state, terms, ref = inputs.state, inputs.terms, inputs.reference
+        jacobian = np.zeros((3, state.nu.size))
+        jacobian[:, JOINTS] = terms.ee_jacobian_base
+        velocity = terms.ee_jacobian_base @ state.dq
+        target = pd_target(ref.ee_acc, ref.ee_vel, velocity, ref.ee_pos, terms.ee_position_base, self.kp, self.kv)
+        return TaskRows(self.name, jacobian, terms.ee_drift_base, target, self.weight,
+                        ref.ee_pos - terms.ee_position_base)

@@ -1,18 +1,29 @@
-"""Optional weak posture task for the arm's null space: qddot -> kp (q_0 - q) - kv qdot."""
+"""Optional weak posture task for the arm's null space: X = q, J = [0 0 I], qddot* = kp (q_0 - q) - kv qdot."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from aeroarm.conventions import Matrix, Vector
+from aeroarm.control.step_inputs import StepInputs
+from aeroarm.control.tasks.rows import RowTask, TaskRows
+from aeroarm.conventions import JOINTS, Vector, selector
 
 
-def posture_objective(
-    q: Vector, dq: Vector, q_posture: Vector, kp: float, kv: float, weight: float
-) -> tuple[Matrix, Vector]:
-    n = q.size
-    h = np.zeros((6 + n, 6 + n))
-    h[6:, 6:] = weight * np.eye(n)
-    c = np.zeros(6 + n)
-    c[6:] = -weight * (kp * (q_posture - q) - kv * dq)
-    return h, c
+@dataclass(frozen=True)
+class PostureTask(RowTask):
+    """Towards the posture ``q_posture`` [rad] with kp [1/s^2], kv [1/s] and one weight for every joint."""
+
+    q_posture: Vector
+    kp: float
+    kv: float
+    weight: float
+    name: str = "posture"
+
+    def rows(self, inputs: StepInputs) -> TaskRows:
+        state = inputs.state
+        n = state.q.size
+        target = self.kp * (self.q_posture - state.q) - self.kv * state.dq
+        return TaskRows(self.name, selector(state.nu.size, JOINTS), np.zeros(n), target, np.full(n, self.weight),
+                        self.q_posture - state.q)

@@ -1,17 +1,20 @@
-"""A task's acceleration rows and its least-squares objective."""
+"""A task's acceleration rows, its least-squares objective, and the protocol every task follows."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING, Protocol
 
 from aeroarm.conventions import Matrix, Vector
+
+if TYPE_CHECKING:
+    from aeroarm.control.step_inputs import StepInputs
 
 
 @dataclass(frozen=True)
 class TaskRows:
-    """Xddot = jacobian @ nu_dot + drift, target Xddot*, weight diag(W1 block); error = X_d - X."""
+    """Xddot = jacobian @ nu_dot + drift, target Xddot*, weight diag(W1 block); error = X_d - X (logged as
+    ``task_error_NAME``)."""
 
     name: str
     jacobian: Matrix
@@ -20,19 +23,42 @@ class TaskRows:
     weight: Vector
     error: Vector
 
-    def objective(self) -> tuple[Matrix, Vector]:
+    def objective(self) -> TaskObjective:
         """(H, c) of 1/2 ||J nu_dot + drift - target||^2_W = 1/2 nu_dot^T H nu_dot + c^T nu_dot + const."""
         weighted = self.weight[:, None] * self.jacobian
-        return self.jacobian.T @ weighted, weighted.T @ (self.drift - self.target)
+        return TaskObjective(self.name, self.jacobian.T @ weighted, weighted.T @ (self.drift - self.target),
+                             self.error)
+
+
+@dataclass(frozen=True)
+class TaskObjective:
+    """A task's term 1/2 x^T H x + c^T x of the QP objective, and its error (None when it has none to log)."""
+
+    name: str
+    hessian: Matrix
+    gradient: Vector
+    error: Vector | None
+
+
+class Task(Protocol):
+    """One term of the QP objective at a control step (paper eq. joints_qp)."""
+
+    name: str
+
+    def objective(self, inputs: StepInputs) -> TaskObjective:
+        """The task's (H, c) at this step."""
+
+
+class RowTask:
+    """A task given by its acceleration rows (:class:`TaskRows`): its objective is their weighted least squares."""
+
+    def rows(self, inputs: StepInputs) -> TaskRows:
+        raise NotImplementedError
+
+    def objective(self, inputs: StepInputs) -> TaskObjective:
+        return self.rows(inputs).objective()
 
 
 def pd_target(acc_d: Vector, vel_d: Vector, vel: Vector, pos_d: Vector, pos: Vector, kp: Vector, kv: Vector) -> Vector:
     """Xddot* = Xddot_d + Kv (Xdot_d - Xdot) + Kp (X_d - X) (paper eq. outer_loop_pd)."""
     return acc_d + kv * (vel_d - vel) + kp * (pos_d - pos)
-
-
-def base_selector(nv: int, block: slice) -> Matrix:
-    """Rows selecting a 3-block of nu."""
-    s = np.zeros((3, nv))
-    s[:, block] = np.eye(3)
-    return s

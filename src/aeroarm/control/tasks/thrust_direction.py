@@ -5,12 +5,15 @@ Xdot_t = R S(omega) e3 = -R S(e3) omega, so J = [0 -R S(e3) 0] and drift R S(ome
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from aeroarm.control.tasks.rows import TaskRows
-from aeroarm.conventions import E3, GRAVITY, Vector, skew
+from aeroarm.control.step_inputs import StepInputs
+from aeroarm.control.tasks.base_position import BasePositionTask
+from aeroarm.control.tasks.rows import RowTask, TaskRows
+from aeroarm.conventions import BASE_ANGULAR, E3, GRAVITY, Vector, skew
 from aeroarm.errors import SimulationError
-from aeroarm.state import RobotState
 
 
 def desired_thrust_direction(base_acc_target: Vector, min_norm: float) -> Vector:
@@ -26,15 +29,27 @@ def desired_thrust_direction(base_acc_target: Vector, min_norm: float) -> Vector
     return a / norm
 
 
-def thrust_direction_task(
-    state: RobotState, direction_d: Vector, lambda_p: Vector, lambda_v: Vector, weight: Vector
-) -> TaskRows:
-    r = state.rotation
-    omega = state.angular_velocity
-    x_t = r @ E3
-    jacobian = np.zeros((3, state.nu.size))
-    jacobian[:, 3:6] = -r @ skew(E3)
-    s_w = skew(omega)
-    x_t_dot = r @ s_w @ E3
-    target = -lambda_v * x_t_dot + lambda_p * (direction_d - x_t)
-    return TaskRows("thrust_direction", jacobian, r @ s_w @ s_w @ E3, target, weight, direction_d - x_t)
+@dataclass(frozen=True)
+class ThrustDirectionTask(RowTask):
+    """X_t = R e3 towards X_t,d of the base task's target; gains lambda_p [1/s^2], lambda_v [1/s], weight per
+    world axis; ``min_norm`` [m/s^2] as in :func:`desired_thrust_direction`."""
+
+    base: BasePositionTask
+    lambda_p: Vector
+    lambda_v: Vector
+    weight: Vector
+    min_norm: float
+    name: str = "thrust_direction"
+
+    def rows(self, inputs: StepInputs) -> TaskRows:
+        direction_d = desired_thrust_direction(self.base.target(inputs), self.min_norm)
+        state = inputs.state
+        r = state.rotation
+        omega = state.angular_velocity
+        x_t = r @ E3
+        jacobian = np.zeros((3, state.nu.size))
+        jacobian[:, BASE_ANGULAR] = -r @ skew(E3)
+        s_w = skew(omega)
+        x_t_dot = r @ s_w @ E3
+        target = -self.lambda_v * x_t_dot + self.lambda_p * (direction_d - x_t)
+        return TaskRows(self.name, jacobian, r @ s_w @ s_w @ E3, target, self.weight, direction_d - x_t)

@@ -9,12 +9,13 @@ pi/2, the largest pull beyond, and at exactly pi a turn in a fixed direction (to
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from aeroarm.control.tasks.rows import TaskRows, pd_target
-from aeroarm.conventions import E1, Vector, rot_z, skew
-from aeroarm.reference.tasks import TaskSample
-from aeroarm.state import RobotState
+from aeroarm.control.step_inputs import StepInputs
+from aeroarm.control.tasks.rows import RowTask, TaskRows, pd_target
+from aeroarm.conventions import BASE_ANGULAR, E1, Vector, rot_z, skew
 
 MAX_PULL_RAD = 0.5 * np.pi
 
@@ -30,13 +31,23 @@ def pulled_target(x: Vector, x_d: Vector) -> Vector:
     return rot_z(np.copysign(MAX_PULL_RAD, angle) - angle) @ x_d
 
 
-def yaw_vector_task(state: RobotState, ref: TaskSample, kp: Vector, kv: Vector, weight: Vector) -> TaskRows:
-    x = state.rotation.T @ E1
-    s_x = skew(x)
-    omega = state.angular_velocity
-    jacobian = np.zeros((3, state.nu.size))
-    jacobian[:, 3:6] = s_x
-    s_w = skew(omega)
-    x_d = pulled_target(x, ref.x_psi)
-    target = pd_target(ref.x_psi_ddot, ref.x_psi_dot, s_x @ omega, x_d, x, kp, kv)
-    return TaskRows("yaw_vector", jacobian, s_w @ s_w @ x, target, weight, x_d - x)
+@dataclass(frozen=True)
+class YawVectorTask(RowTask):
+    """Gains kp [1/s^2], kv [1/s] and weight per base-frame axis of X_psi."""
+
+    kp: Vector
+    kv: Vector
+    weight: Vector
+    name: str = "yaw_vector"
+
+    def rows(self, inputs: StepInputs) -> TaskRows:
+        state, ref = inputs.state, inputs.reference
+        x = state.rotation.T @ E1
+        s_x = skew(x)
+        omega = state.angular_velocity
+        jacobian = np.zeros((3, state.nu.size))
+        jacobian[:, BASE_ANGULAR] = s_x
+        s_w = skew(omega)
+        x_d = pulled_target(x, ref.x_psi)
+        target = pd_target(ref.x_psi_ddot, ref.x_psi_dot, s_x @ omega, x_d, x, self.kp, self.kv)
+        return TaskRows(self.name, jacobian, s_w @ s_w @ x, target, self.weight, x_d - x)

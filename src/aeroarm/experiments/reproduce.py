@@ -5,14 +5,14 @@ processes; every run keeps its own run directory."""
 
 from __future__ import annotations
 
-import multiprocessing
-import signal
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from aeroarm.errors import InputError
-from aeroarm.io.run_dir import simulate_into
+from aeroarm.io.figures import write_comparison
+from aeroarm.io.log import Columns
+from aeroarm.experiments.parallel import Job, run_jobs
 from aeroarm.sim.runner import build
 from aeroarm.sim.scenario import Scenario, load_scenario
 
@@ -52,47 +52,19 @@ def _scenario(experiment: Experiment, overrides: list[str]) -> Scenario:
     return load_scenario(experiment.scenario, [*experiment.overrides, *overrides])
 
 
-def run_experiment(experiment: Experiment, directory: Path, overrides: list[str]) -> tuple[str, dict]:
-    """Run one experiment (with extra ``overrides``) into ``directory`` (created); its key and metrics."""
-    scenario = _scenario(experiment, overrides)
-    directory.mkdir(parents=True)
-    return experiment.key, simulate_into(directory, scenario, build(scenario))
-
-
-def _ignore_interrupt() -> None:
-    """Workers leave Ctrl-C to the parent, which terminates them (also for a worker the pool starts later)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overrides: list[str] = (),
             workers: int = 2, done: Callable[[str, dict], None] | None = None) -> dict[str, dict]:
     """Metrics by experiment key (in the order of ``experiments``); run directories in ``out/runs/KEY``.
     ``overrides`` (``key=value``) apply to every experiment; ``done(key, metrics)`` is called as each finishes."""
     overrides = list(overrides)
     for item in overrides:
-        if item.split("=", 1)[0].strip() in ("controller.profile", "controller.integral", "controller"):
-            raise InputError(f"--set {item}: reproduce sets controller.profile and controller.integral itself")
-    for experiment in experiments:  # bad input fails here, before any simulation starts
-        build(_scenario(experiment, overrides))
-    jobs = [(e, out / "runs" / e.key, overrides) for e in experiments]
-    results = {}
-    # Workers are started with Ctrl-C ignored (an ignored signal stays ignored across exec, so even a worker still
-    # importing never prints a traceback); the parent terminates them when it is interrupted.
-    interrupt = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        pool = multiprocessing.get_context("spawn").Pool(workers, initializer=_ignore_interrupt)
-    finally:
-        signal.signal(signal.SIGINT, interrupt)
-    with pool:
-        for key, metrics in pool.imap_unordered(_run_job, jobs):  # leaving the block terminates the workers
-            results[key] = metrics
-            if done is not None:
-                done(key, metrics)
-    return {e.key: results[e.key] for e in experiments}
-
-
-def _run_job(job: tuple[Experiment, Path, list[str]]) -> tuple[str, dict]:
-    return run_experiment(*job)
+        if item.split("=", 1)[0].strip() in ("controller.type", "controller.profile", "controller.integral", "controller"):
+            raise InputError(f"--set {item}: reproduce runs the paper's controller (wbc-qp) and sets "
+                             "controller.profile and controller.integral itself")
+    scenarios = [_scenario(e, overrides) for e in experiments]
+    jobs = [Job(e.key, out / "runs" / e.key, scenario, build(scenario))  # bad input fails here, before any run
+            for e, scenario in zip(experiments, scenarios)]
+    return run_jobs(jobs, workers, done)
 
 
 def _mm(values: list[float]) -> str:
@@ -145,9 +117,6 @@ def estimation_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, 
 
 def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
     """``out/table.md`` and the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png``."""
-    from aeroarm.io.figures import write_comparison
-    from aeroarm.io.log import Columns
-
     figures = []
     for scenario in dict.fromkeys(e.scenario for e in experiments):
         group = [e for e in experiments if e.scenario == scenario]

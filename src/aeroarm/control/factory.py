@@ -1,0 +1,124 @@
+"""One factory from a controller configuration to a controller: the ``controller.type`` of a scenario.
+
+- ``wbc-qp``: the paper's whole-body QP with every limit (thrust, joint torque, joint position rows).
+- ``wbc-unconstrained``: the same tasks, weights and integral with the underactuation equality only, the
+  command clipped to the actuator limits afterwards (the ablation of the paper's constraints).
+- ``geometric``: Lee et al.'s SE(3) controller on the multirotor and the arm on its own
+  (:mod:`aeroarm.control.geometric`).
+
+The whole-body controller's tasks and limits are built here from the configuration, as lists; a task or a
+limit of one's own is one more entry in them (see ``wbc_tasks`` and ``wbc_limits``).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Union
+
+import numpy as np
+from pydantic import Discriminator, Tag
+
+from aeroarm.control.config import ControllerConfig
+from aeroarm.control.controller import ActuatorLimits, Controller
+from aeroarm.control.geometric import GeometricConfig, GeometricController
+from aeroarm.control.integral import IntegralAction
+from aeroarm.control.limits import JointPositionLimit, JointTorqueLimit, Limit, ThrustLimit, UnderactuationLimit
+from aeroarm.control.qp import make_solver
+from aeroarm.control.tasks import (
+    BasePositionTask,
+    EndEffectorTask,
+    PostureTask,
+    RegularisationTask,
+    Task,
+    ThrustDirectionTask,
+    YawVectorTask,
+)
+from aeroarm.control.wbc import WholeBodyController
+from aeroarm.errors import UNKNOWN_TYPE
+from aeroarm.model.dynamics import ControllerModel
+from aeroarm.robot.description import RobotDescription
+
+CONFIGS: dict[str, type] = {"wbc-qp": ControllerConfig, "wbc-unconstrained": ControllerConfig,
+                            "geometric": GeometricConfig}
+"""The configuration class of each ``controller.type``."""
+CONTROLLER_TYPES = tuple(CONFIGS)
+
+
+def _tag(value: Any) -> str | None:
+    """The configuration class a ``controller`` mapping (or object) is validated as: ``type=NAME`` of its
+    class (``wbc-qp`` when ``type`` is not given); None for an unknown type."""
+    kind = value.get("type", "wbc-qp") if isinstance(value, dict) else getattr(value, "type", None)
+    return f"type={kind}" if kind in CONFIGS else None
+
+
+ControllerSpec = Annotated[
+    Union[tuple(Annotated[config, Tag(f"type={kind}")] for kind, config in CONFIGS.items())],  # type: ignore[misc]
+    Discriminator(_tag, custom_error_type=UNKNOWN_TYPE,
+                  custom_error_message=f"expected one of {', '.join(CONTROLLER_TYPES)}"),
+]
+"""A scenario's ``controller`` section: the configuration of its ``type``. (The ``type=...`` tag is how
+pydantic names the branch in an error's location; :func:`aeroarm.errors.describe_validation_error` reads it.)"""
+
+
+def wbc_tasks(config: ControllerConfig, description: RobotDescription) -> list[Task]:
+    """The objective's terms, in the order they are summed: base position, yaw vector, end effector, thrust
+    direction (on the base task's target), the regulariser and, when enabled, the posture task."""
+    g, w, reg = config.gains, config.weights, config.regularisation
+    n = description.n_joints
+    base = BasePositionTask(np.array(g.kp_base), np.array(g.kv_base), np.array(w.base))
+    tasks: list[Task] = [
+        base,
+        YawVectorTask(np.array(g.kp_yaw), np.array(g.kv_yaw), np.array(w.yaw)),
+        EndEffectorTask(np.array(g.kp_ee), np.array(g.kv_ee), np.array(w.ee)),
+        ThrustDirectionTask(base, np.array(g.lambda_p), np.array(g.lambda_v), np.array(w.thrust_direction),
+                            config.thrust_direction_min_norm),
+        RegularisationTask(
+            np.concatenate([np.full(3, reg.weight_base_position), np.full(3, reg.weight_base_attitude),
+                            np.full(n, reg.weight_joints)]),
+            np.concatenate([np.full(3, reg.damping_base_position), np.full(3, reg.damping_base_attitude),
+                            np.full(n, reg.damping_joints)]),
+        ),
+    ]
+    if config.posture.enabled:
+        p = config.posture
+        tasks.append(PostureTask(description.airframe.home_posture.copy(), p.kp, p.kv, p.weight))
+    return tasks
+
+
+def wbc_limits(config: ControllerConfig, description: RobotDescription, dt: float) -> list[Limit]:
+    """The underactuation equality, then (``wbc-qp`` only) the rotor thrust, joint torque and joint position
+    rows."""
+    limits: list[Limit] = [UnderactuationLimit()]
+    if config.type == "wbc-qp":
+        airframe, rows = description.airframe, config.joint_limits
+        limits += [
+            ThrustLimit(ActuatorLimits.of(description).allocation, airframe.thrust_min, airframe.thrust_max),
+            JointTorqueLimit(description.torque_max),
+            JointPositionLimit(description.q_min, description.q_max, dt, rows.braking_acceleration,
+                               margin=rows.margin_rad, barrier_gain=rows.barrier_gain),
+        ]
+    return limits
+
+
+def integral_action(config: ControllerConfig, actuators: ActuatorLimits) -> IntegralAction | None:
+    """The passivity-based integral, its force bounded per coordinate by ``saturation`` times the actuator
+    authority (half the full-thrust wrench of the rotors, the joint torque limits); None when off."""
+    if not config.integral:
+        return None
+    integral = config.integral_action
+    authority = 0.5 * actuators.thrust_max * np.abs(actuators.allocation.matrix).sum(axis=1)
+    force_limit = integral.saturation * np.concatenate([np.full(3, authority[0]), authority[1:4], actuators.torque_max])
+    return IntegralAction(integral.mass_gain, integral.identity_gain, force_limit)
+
+
+def make_controller(config: ControllerConfig | GeometricConfig, model: ControllerModel, dt: float) -> Controller:
+    """The controller ``config.type`` names, on ``model`` (the controller's model of the robot), stepping every
+    ``dt`` [s]."""
+    if isinstance(config, GeometricConfig):
+        return GeometricController(model, config, dt)
+    description = model.description
+    actuators = ActuatorLimits.of(description)
+    return WholeBodyController(
+        f"{config.type} ({config.label})", model, wbc_tasks(config, description),
+        wbc_limits(config, description, dt), make_solver(config.solver), integral_action(config, actuators),
+        actuators, dt, clip=config.type == "wbc-unconstrained",
+    )

@@ -1,0 +1,211 @@
+"""The decoupled baseline: a geometric SE(3) controller flies the base and sees the arm only as a disturbance
+(its static load fed forward from the model), while the arm tracks its end-effector reference on its own.
+
+Base (Lee, Leok and McClamroch 2010, "Geometric tracking control of a quadrotor UAV on SE(3)"); positions,
+velocities and forces in the world frame [m, m/s, N], Omega and torques in the base frame [rad/s, N m]:
+
+    f_d = -k_x e_x - k_v e_v + m a_d + G[0:3]                  e_x = p - p_d, e_v = pdot - pdot_d
+    b3_d = f_d / |f_d|,  b1_c = [cos psi_d, sin psi_d, 0],  b2_d = b3_d x b1_c / |b3_d x b1_c|,
+    b1_d = b2_d x b3_d,  R_d = [b1_d b2_d b3_d],  f = f_d . R e3   (collective thrust)
+    e_R = vee(R_d^T R - R^T R_d) / 2,  e_Omega = Omega - R^T R_d Omega_d,  Omega_d = [0, 0, psi_d_dot]
+    tau = -k_R e_R - k_Omega e_Omega + Omega x J Omega - J S(Omega) R^T R_d Omega_d + G[3:6]
+
+with m = M[0,0] the total mass, J = M[3:6,3:6] the composite inertia about the base origin (base frame) and
+G the generalised gravity, all at the current state: G[0:3] balances the whole robot's weight, G[3:6] is the
+torque of the arm's centre-of-mass offset. The reference has no jerk, so Omega_d holds only the yaw rate and
+Omega_d_dot = 0 (Lee's J R^T R_d Omega_d_dot term vanishes). Gains from natural frequencies w [rad/s] and
+damping ratios zeta: k_x = m w_x^2, k_v = 2 zeta_x m w_x per world axis, k_R = w_R^2 J, k_Omega = 2 zeta_R w_R J.
+Rotor thrusts F = Ξ⁻¹ [f; tau], clipped to the thrust range.
+
+Arm, in the base frame: the joint target q_r follows the end-effector reference (p_d, v_d) by damped least
+squares at q_r, J = J_E^B(q_r) (3 x n),
+
+    qdot_r = J^T (J J^T + lambda^2 I)^-1 (v_d + k_ik (p_d - p_E^B(q_r))),   q_r <- q_r + dt qdot_r,
+
+q_r kept inside the joint limits less a margin (qdot_r is the rate actually taken, qddot_r its change over the
+step), then joint-space computed torque on the full model's joint rows, clipped to the torque limits:
+
+    tau_q = M_qq (qddot_r + K_d (qdot_r - qdot) + K_p (q_r - q)) + (C nu + G)_q,   K_p = w^2, K_d = 2 zeta w.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import ClassVar, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from aeroarm.control.config import Triple
+from aeroarm.control.controller import ActuatorLimits, Command
+from aeroarm.control.limits.joint_position import DEFAULT_MARGIN
+from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, GRAVITY, JOINTS, E3, Matrix, Vector, vee
+from aeroarm.errors import InputError, SimulationError
+from aeroarm.model.dynamics import ControllerModel, ModelTerms
+from aeroarm.reference.tasks import TaskSample
+from aeroarm.schema import Real
+from aeroarm.state import RobotState
+
+
+class BaseGains(BaseModel):
+    """Lee's position and attitude loops as natural frequencies [rad/s] and damping ratios [-].
+
+    Defaults (default robot, 2.0 kg, 200 Hz control): the position loop critically damped at 2 rad/s in x and
+    y (settling in ~2 s), where the attitude loop must first tilt the thrust; z acts on the thrust directly and
+    is stiffer (3 rad/s) against the model's mass error, which this law has no integral to remove (the z
+    offset scales as 1/w_z^2). The attitude loop at 18 rad/s (zeta 0.9) is 6-9 times faster than the position
+    loop (the cascade's time-scale separation) with w_R dt = 0.09 at 200 Hz; on S2 it keeps the attitude error
+    below 0.013 rad and flies unchanged with a 0.03 s rotor lag. Its x/y offset from the arm's model error
+    scales as 1/w_R^2 (S2 base x RMSE 11, 7.8, 4.3 mm at 15, 18, 25 rad/s).
+    """
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    position_frequency: Triple = (2.0, 2.0, 3.0)
+    """w_x per world axis [rad/s]: k_x = m w_x^2 [N/m]."""
+    position_damping: Triple = (1.0, 1.0, 1.0)
+    """zeta_x per world axis [-]: k_v = 2 zeta_x m w_x [N s/m]."""
+    attitude_frequency: Real = Field(18.0, gt=0.0)
+    """w_R [rad/s]: k_R = w_R^2 J [N m/rad]."""
+    attitude_damping: Real = Field(0.9, gt=0.0)
+    """zeta_R [-]: k_Omega = 2 zeta_R w_R J [N m s/rad]."""
+
+
+class ArmGains(BaseModel):
+    """The arm's differential IK and joint-space computed-torque law.
+
+    Defaults: the joint loop critically damped at 7 rad/s (K_p = 49 /s^2, K_d = 14 /s), the whole-body
+    controller's end-effector gains, so that a comparison of the two is one of architecture, not bandwidth
+    (the end-effector offset from the model's arm-mass error scales as 1/w^2: S2 RMSE 27, 9.2, 3.3 mm at 7, 12,
+    20 rad/s). The IK correction at 10 /s (k_ik dt = 0.05 at 200 Hz, inside k_ik dt < 1, where the explicit
+    step converges monotonically) brings the target onto the reference faster than the joints follow it.
+    lambda = 0.02 m is below the smallest singular value of J_E^B at the home posture (0.05 m; the correction
+    makes up the 14 % it slows that direction, IK residual < 0.2 mm on S2) and bounds qdot_r where J loses
+    rank (the arm stretched straight down).
+    """
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    frequency: Real = Field(7.0, gt=0.0)
+    """w [rad/s]: K_p = w^2 [1/s^2]."""
+    damping: Real = Field(1.0, gt=0.0)
+    """zeta [-]: K_d = 2 zeta w [1/s]."""
+    ik_gain: Real = Field(10.0, gt=0.0)
+    """k_ik [1/s], the IK's end-effector position feedback."""
+    ik_damping: Real = Field(0.02, gt=0.0)
+    """lambda [m], the damping of the least-squares pseudo-inverse."""
+    joint_limit_margin_rad: Real = Field(DEFAULT_MARGIN, ge=0.0)
+    """[rad] q_r stays this far inside each joint limit (the margin the whole-body controller keeps)."""
+
+
+class GeometricConfig(BaseModel):
+    """The decoupled baseline: Lee's geometric base controller plus an independent IK + computed-torque arm."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    type: Literal["geometric"] = "geometric"
+    base: BaseGains = BaseGains()
+    arm: ArmGains = ArmGains()
+    thrust_direction_min_norm: Real = Field(0.5, gt=0.0, lt=GRAVITY)
+    """[m/s^2] below this |f_d| / m the desired thrust direction is undefined (the step fails); under g, or
+    hovering would fail."""
+
+    joint_margin_field: ClassVar[str] = "controller.arm.joint_limit_margin_rad"
+    """Where the joint-limit margin is set (named in pre-flight errors)."""
+
+    @property
+    def joint_margin_rad(self) -> float:
+        """The margin [rad] inside the joint limits this controller keeps to (pre-flight checks reach with it)."""
+        return self.arm.joint_limit_margin_rad
+
+
+def desired_attitude(thrust_direction: Vector, yaw: float) -> Matrix:
+    """R_d = [b1_d b2_d b3_d] with b3_d = ``thrust_direction`` (unit, world) and heading ``yaw`` [rad]."""
+    b1_c = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    b2_d = np.cross(thrust_direction, b1_c)
+    b2_d /= np.linalg.norm(b2_d)
+    return np.column_stack([np.cross(b2_d, thrust_direction), b2_d, thrust_direction])
+
+
+class GeometricController:
+    """Stateful only through the arm's joint target q_r and its last rate; gains and limits are constant."""
+
+    name = "geometric"
+
+    def __init__(self, model: ControllerModel, config: GeometricConfig, dt: float) -> None:
+        description = model.description
+        arm = config.arm
+        if arm.ik_gain * dt >= 1.0:
+            raise InputError(f"arm.ik_gain: k_ik dt = {arm.ik_gain * dt:.3g} must be below 1 (beyond it the IK "
+                             "target overshoots the reference each step)")
+        self.q_low = description.q_min + arm.joint_limit_margin_rad
+        self.q_high = description.q_max - arm.joint_limit_margin_rad
+        if np.any(self.q_low >= self.q_high):
+            raise InputError(f"arm.joint_limit_margin_rad: {arm.joint_limit_margin_rad} rad leaves no range "
+                             "inside some joint's limits")
+        self.model = model
+        self.config = config
+        self.dt = dt
+        self.attrs: Mapping[str, str] = {}
+        self.limits = ActuatorLimits.of(description)
+        self.mass = description.total_mass  # = M[0,0], the same at every state
+        w_x, zeta_x = np.array(config.base.position_frequency), np.array(config.base.position_damping)
+        self.k_x = self.mass * w_x**2
+        self.k_v = 2.0 * zeta_x * self.mass * w_x
+        w_r, zeta_r = config.base.attitude_frequency, config.base.attitude_damping
+        self.k_r_per_inertia = w_r**2  # k_R = w_R^2 J with the J of each step
+        self.k_omega_per_inertia = 2.0 * zeta_r * w_r
+        self.k_p = arm.frequency**2
+        self.k_d = 2.0 * arm.damping * arm.frequency
+        self.q_r = np.zeros(description.n_joints)
+        self.dq_r = np.zeros(description.n_joints)
+
+    def reset(self, state: RobotState) -> None:
+        """q_r = q (inside the limits less the margin) and qdot_r = 0: the arm starts at rest where it is."""
+        self.q_r = np.clip(state.q, self.q_low, self.q_high)
+        self.dq_r = np.zeros(state.n_joints)
+
+    def step(self, state: RobotState, reference: TaskSample) -> Command:
+        terms = self.model.evaluate(state)
+        rotation = state.rotation
+        e_x = state.position - reference.base_pos
+        e_v = state.linear_velocity - reference.base_vel
+        f_d = -self.k_x * e_x - self.k_v * e_v + self.mass * reference.base_acc + terms.gravity[BASE_LINEAR]
+        magnitude = float(np.linalg.norm(f_d))
+        if magnitude < self.config.thrust_direction_min_norm * self.mass:
+            raise SimulationError(f"geometric: desired force |f_d| = {magnitude:.3g} N is below "
+                                  f"{self.config.thrust_direction_min_norm} m/s^2 times the mass: free fall "
+                                  "defines no attitude")
+        r_d = desired_attitude(f_d / magnitude, float(reference.yaw))
+        thrust = float(f_d @ rotation @ E3)
+        relative = rotation.T @ r_d  # R^T R_d
+        inertia = terms.mass[BASE_ANGULAR, BASE_ANGULAR]
+        omega = state.angular_velocity
+        omega_d = relative @ np.array([0.0, 0.0, float(reference.yaw_rate)])  # R^T R_d Omega_d
+        e_r = 0.5 * vee(relative.T - relative)
+        e_omega = omega - omega_d
+        feedback = -self.k_r_per_inertia * e_r - self.k_omega_per_inertia * e_omega - np.cross(omega, omega_d)
+        torque = inertia @ feedback + np.cross(omega, inertia @ omega) + terms.gravity[BASE_ANGULAR]
+        thrusts = self.limits.allocation.thrusts(np.concatenate([[thrust], torque]))
+        joint_torques, target, ik_error = self._arm_torques(state, reference, terms)
+        diagnostics = {
+            "attitude_error_rad": float(np.arccos(np.clip(0.5 * (np.trace(relative) - 1.0), -1.0, 1.0))),
+            "collective_thrust_N": thrust,
+            "joint_target": target,
+            "ik_error_m": ik_error,
+        }
+        return self.limits.clipped(thrusts, joint_torques, rotation, diagnostics)
+
+    def _arm_torques(self, state: RobotState, reference: TaskSample,
+                     terms: ModelTerms) -> tuple[Vector, Vector, float]:
+        """tau_q [N m] towards this step's target q_r, that q_r [rad] and |p_d - p_E^B(q_r)| [m]; then moves
+        q_r on by one step."""
+        target = self.q_r
+        p_e, jacobian, _ = self.model.arm_kinematics(target, self.dq_r)
+        error = reference.ee_pos - p_e
+        damped = jacobian @ jacobian.T + self.config.arm.ik_damping**2 * np.eye(3)
+        rate = jacobian.T @ np.linalg.solve(damped, reference.ee_vel + self.config.arm.ik_gain * error)
+        self.q_r = np.clip(target + self.dt * rate, self.q_low, self.q_high)
+        rate = (self.q_r - target) / self.dt  # the rate the limits let q_r take
+        acceleration = (rate - self.dq_r) / self.dt
+        self.dq_r = rate
+        bias = terms.coriolis @ state.nu + terms.gravity
+        feedback = acceleration + self.k_d * (rate - state.dq) + self.k_p * (target - state.q)
+        return terms.mass[JOINTS, JOINTS] @ feedback + bias[JOINTS], target, float(np.linalg.norm(error))

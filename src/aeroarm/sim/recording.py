@@ -1,0 +1,82 @@
+"""What a run records: one row per control step in its :class:`~aeroarm.io.log.StepLog`, and the run's outcome.
+
+A row holds the true state, the reference, the neutral command and whatever the controller put in its
+``diagnostics``; with sensing, the state the estimators produced.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from aeroarm.control.controller import Command
+from aeroarm.io.log import StepLog
+from aeroarm.plant.mujoco_plant import PlantState
+from aeroarm.reference.tasks import TaskSample
+from aeroarm.state import RobotState
+
+
+@dataclass
+class RunLog:
+    """A run's outcome: ``status`` ("ok", "lost", "diverged" or "failed") and its ``cause`` ("t = ... s: why"),
+    the controller's name and type, wall time, per-step controller timings and the :class:`StepLog`."""
+
+    steps: StepLog
+    controller: str = ""
+    controller_type: str = ""
+    """The scenario's ``controller.type``, or ``custom`` for a controller given to the run."""
+    status: str = "ok"
+    cause: str = ""
+    wall_time_s: float = 0.0
+    control_step_us: list[float] = field(default_factory=list)
+
+    def read(self, names: list[str] | tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
+        """Logged columns by name (all by default)."""
+        return self.steps.read(names)
+
+    def columns(self) -> Mapping[str, np.ndarray]:
+        """Logged columns read when looked up (what long runs use: only the columns in use are in memory)."""
+        return self.steps.columns()
+
+    @cached_property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every logged column (for short runs; long runs read the columns they need with :meth:`read`)."""
+        return self.read()
+
+    @property
+    def attrs(self) -> dict:
+        return self.steps.attrs
+
+
+def step_columns(t: float, truth: PlantState, ref: TaskSample, command: Command) -> dict:
+    """One control step's row of the log: true state, reference, command and the controller's diagnostics."""
+    robot = truth.robot
+    return {
+        "time": t,
+        "base_position": robot.position,
+        "rotation": robot.rotation,
+        "nu": robot.nu,
+        "q": robot.q,
+        "ee_position_base": truth.ee_position_base,
+        "ref_base_position": np.asarray(ref.base_pos),
+        "ref_yaw": float(ref.yaw),
+        "ref_ee_position_base": np.asarray(ref.ee_pos),
+        "thrusts": command.thrusts,
+        "joint_torques": command.joint_torques,
+        "generalised_force": command.generalised_force,
+        **command.diagnostics,
+    }
+
+
+def estimate_columns(estimate: RobotState, gyro_bias: np.ndarray) -> dict:
+    """The state the estimators produced at this control step (the controller's input when fed back)."""
+    return {
+        "est_position": estimate.position,
+        "est_rotation": estimate.rotation,
+        "est_nu": estimate.nu,
+        "est_q": estimate.q,
+        "est_gyro_bias": gyro_bias,
+    }
