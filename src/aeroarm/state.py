@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeroarm.conventions import Matrix, Vector
+from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, JOINTS, Matrix, Vector
 
 
 @dataclass(frozen=True)
@@ -26,16 +26,16 @@ class RobotState:
     @property
     def linear_velocity(self) -> Vector:
         """pdot_B in the world frame [m/s]."""
-        return self.nu[0:3]
+        return self.nu[BASE_LINEAR]
 
     @property
     def angular_velocity(self) -> Vector:
         """omega_B in the base frame [rad/s]."""
-        return self.nu[3:6]
+        return self.nu[BASE_ANGULAR]
 
     @property
     def dq(self) -> Vector:
-        return self.nu[6:]
+        return self.nu[JOINTS]
 
     def is_finite(self) -> bool:
         return bool(

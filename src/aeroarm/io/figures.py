@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from aeroarm.conventions import so3_log  # noqa: E402
+from aeroarm.conventions import BASE_LINEAR, JOINTS, so3_log  # noqa: E402
 from aeroarm.robot.description import RobotDescription  # noqa: E402
 
 POSITION_LABELS = ["x [m]", "y [m]", "z [m]"]
@@ -106,9 +106,9 @@ def _estimation_errors(path: Path, arrays: Mapping[str, np.ndarray], joints: lis
     angle_rms = np.sqrt(np.mean((arrays["est_q"] - arrays["q"]) ** 2, axis=0))
     panels = [
         ("position [mm]", 1e3 * (arrays["est_position"] - arrays["base_position"]), ["x", "y", "z"]),
-        ("velocity [mm/s]", 1e3 * velocity_error[:, 0:3], ["x", "y", "z"]),
+        ("velocity [mm/s]", 1e3 * velocity_error[:, BASE_LINEAR], ["x", "y", "z"]),
         ("attitude [mrad]", 1e3 * attitude, ["roll", "pitch", "yaw"]),
-        ("joint velocity [rad/s]", velocity_error[:, 6:],
+        ("joint velocity [rad/s]", velocity_error[:, JOINTS],
          [f"{name} (angle rms {1e3 * rms:.2f} mrad)" for name, rms in zip(joints, angle_rms)]),
     ]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 7.6), sharex=True)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeroarm.conventions import GRAVITY, Matrix, Vector, quat_wxyz_to_matrix, so3_exp
+from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, GRAVITY, JOINTS, Matrix, Vector, quat_wxyz_to_matrix, so3_exp
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.model.hover import static_hover_command
 from aeroarm.plant.mujoco_plant import MujocoPlant
@@ -43,10 +43,10 @@ def advance(state: RobotState, velocity: Vector, dt: float) -> RobotState:
     """Configuration moved along ``velocity`` (paper nu) for ``dt``: p += dt pdot, R <- R Exp(dt omega),
     q += dt qdot; nu unchanged."""
     return RobotState(
-        position=state.position + dt * velocity[0:3],
-        rotation=state.rotation @ so3_exp(dt * velocity[3:6]),
+        position=state.position + dt * velocity[BASE_LINEAR],
+        rotation=state.rotation @ so3_exp(dt * velocity[BASE_ANGULAR]),
         nu=state.nu,
-        q=state.q + dt * velocity[6:],
+        q=state.q + dt * velocity[JOINTS],
     )
 
 

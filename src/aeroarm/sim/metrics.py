@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from aeroarm.conventions import wrap_angle
+from aeroarm.conventions import BASE_LINEAR, JOINTS, wrap_angle
 from aeroarm.robot.description import RobotDescription
 from aeroarm.sim.health import TRACKED, error_warning, saturation_warning
 from aeroarm.sim.recording import RunLog
@@ -48,12 +48,12 @@ def estimation_metrics(a: Mapping[str, np.ndarray]) -> dict:
     velocity_error = a["est_nu"] - a["nu"]
     return {
         "rmse_position_m": _rmse(a["est_position"] - a["base_position"]),
-        "rmse_velocity_m_s": _rmse(velocity_error[:, 0:3]),
+        "rmse_velocity_m_s": _rmse(velocity_error[:, BASE_LINEAR]),
         "rmse_attitude_rad": float(np.sqrt(np.mean(attitude**2))),
         "rmse_tilt_rad": float(np.sqrt(np.mean(tilt**2))),
         "rmse_yaw_rad": float(np.sqrt(np.mean(yaw**2))),
         "rmse_joint_rad": _rmse(a["est_q"] - a["q"]),
-        "rmse_joint_velocity_rad_s": _rmse(velocity_error[:, 6:]),
+        "rmse_joint_velocity_rad_s": _rmse(velocity_error[:, JOINTS]),
     }
 
 
