@@ -165,8 +165,10 @@ def test_run_writes_outputs_and_json(tmp_path: Path) -> None:
         assert key in metrics
     assert sorted(p.name for p in out.iterdir()) == [".aeroarm.json", "config.yaml", "figures", "log.h5",
                                                       "metrics.json"]
-    assert json.loads((out / ".aeroarm.json").read_text()) == {"kind": "run", "entries": ["config.yaml", "figures",
-                                                                                           "log.h5", "metrics.json"]}
+    manifest = json.loads((out / ".aeroarm.json").read_text())
+    assert manifest["kind"] == "run" and manifest["entries"] == ["config.yaml", "figures", "log.h5", "metrics.json"]
+    assert manifest["files"] == sorted(str(p.relative_to(out)) for p in out.rglob("*")
+                                       if p.is_file() and p.name != ".aeroarm.json")
     figures = sorted(p.name for p in (out / "figures").iterdir())
     assert figures == ["base_position.png", "end_effector.png", "joint_angles.png", "joint_torques.png",
                        "rotor_thrusts.png", "yaw.png"]

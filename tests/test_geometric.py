@@ -25,7 +25,7 @@ from aeroarm.sim.scenario import Scenario, load_scenario
 from aeroarm.state import RobotState
 
 DIAGNOSTICS = {"attitude_error_rad", "collective_thrust_N", "joint_target", "ik_error_m", "clipped_thrust",
-               "clipped_joint_torque"}
+               "clipped_joint_torque", "yaw_torque_scale"}
 
 
 @pytest.fixture(scope="module")
@@ -222,3 +222,23 @@ def test_closed_loop_tracks_s2_on_the_perturbed_model(flight: dict[str, np.ndarr
     # of the arm's own 10 % mass error against K_p = 49 /s^2.
     after = t >= 14.0
     assert np.linalg.norm(ee[after], axis=1).max() < 0.04
+
+
+def test_a_fast_yaw_step_gives_way_on_yaw_and_keeps_roll_and_pitch() -> None:
+    """1 rad of yaw in 0.5 s asks for more yaw torque than the rotors add at hover (~0.3 N m): the yaw torque is
+    scaled down (yaw_torque_scale < 1) rather than every rotor clipped, so the vehicle stays level and converges
+    (with plain clipping it flips within 0.6 s)."""
+    from aeroarm.sim.runner import run
+
+    scenario = load_scenario("s1-setpoint", ["controller.type=geometric", "duration_s=6",
+                                             "reference.yaw.segments=[{target: 1.0, t_start: 0.5, t_end: 1.0}]"])
+    log = run(scenario)
+    a = log.arrays
+    assert log.status == "ok", log.cause
+    assert a["yaw_torque_scale"].min() < 0.5  # yaw gave way
+    tilt = np.arccos(np.clip(a["rotation"][:, 2, 2], -1.0, 1.0))
+    assert tilt.max() < 0.2  # rad: level through the turn
+    yaw_error = np.abs(wrap_angle(a["ref_yaw"] - np.arctan2(a["rotation"][:, 1, 0], a["rotation"][:, 0, 0])))
+    assert yaw_error[-1] < 1e-3
+    airframe = build(scenario).truth.airframe
+    assert a["thrusts"].min() >= airframe.thrust_min and a["thrusts"].max() <= airframe.thrust_max

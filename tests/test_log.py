@@ -75,6 +75,26 @@ def test_staged_directory_keeps_the_old_output_until_the_new_one_is_complete(tmp
         staged_directory(out, "run").__enter__()
 
 
+def test_a_file_of_ones_own_at_any_depth_keeps_an_output_from_being_replaced(tmp_path: Path) -> None:
+    out = tmp_path / "compare"
+    with staged_directory(out, "compare") as staging:
+        (staging / "runs" / "wbc-qp").mkdir(parents=True)
+        (staging / "runs" / "wbc-qp" / "metrics.json").write_text("{}")
+    (out / "runs" / "wbc-qp" / "notes.txt").write_text("mine")
+    with pytest.raises(InputError, match=r"did not write \(runs/wbc-qp/notes.txt\)"):
+        staged_directory(out, "compare").__enter__()
+    (out / "runs" / "wbc-qp" / "notes.txt").unlink()
+    (out / "runs" / "mine").mkdir()
+    with pytest.raises(InputError, match=r"did not write \(runs/mine/\)"):
+        staged_directory(out, "compare").__enter__()
+    (out / "runs" / "mine").rmdir()
+    with staged_directory(out / "runs" / "wbc-qp" / "csv", "export") as staging:  # a nested aeroarm output
+        (staging / "time.csv").write_text("t")
+    with staged_directory(out, "compare") as staging:  # replaces the output with what is nested in it
+        (staging / "table.md").write_text("new")
+    assert sorted(p.name for p in out.iterdir()) == [".aeroarm.json", "table.md"]
+
+
 def test_staged_directory_refuses_an_unwritable_place_before_any_work(tmp_path: Path) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("a file, not a folder")

@@ -5,9 +5,11 @@
     result = aeroarm.simulate(scenario)
     result.status, result.metrics["rmse_base_m"], result.arrays["base_position"]
 
-``simulate`` checks the scenario before it runs (:class:`aeroarm.errors.InputError` naming the field) and never
-raises for a run that goes wrong: its ``status`` says so (``ok``, ``lost``, ``diverged`` or ``failed``) with
-``cause``. Frames and units of every array: :mod:`aeroarm.conventions` (world ENU, base FLU, SI).
+``simulate`` checks the scenario before it runs (:class:`aeroarm.errors.InputError` naming the field). A run
+that goes wrong — the physics, the tracking, the limits, or a controller raising
+:class:`aeroarm.errors.SimulationError` — is not an exception: its ``status`` says so (``ok``, ``lost``,
+``diverged`` or ``failed``) with ``cause``. Any other exception from a controller of one's own propagates: it
+is a bug in that controller. Frames and units of every array: :mod:`aeroarm.conventions` (world ENU, base FLU, SI).
 """
 
 from __future__ import annotations
@@ -63,8 +65,8 @@ def simulate(scenario: str | Path | Scenario, overrides: Sequence[str] = (), out
              controller: ControllerFactory | None = None,
              progress: Callable[[float], None] | None = None) -> Result:
     """Run ``scenario`` (a bundled name, a YAML path or a :class:`Scenario`, with ``key=value`` overrides) and
-    return its :class:`Result`. With ``out`` the run is written there like ``aeroarm run --out`` (atomically;
-    an earlier run there is replaced); otherwise the log stays in memory. ``controller`` replaces the
+    return its :class:`Result`. With ``out`` the run is written into that folder as ``aeroarm run`` writes one
+    (atomically; an earlier run there is replaced); otherwise the log stays in memory. ``controller`` replaces the
     configured controller by one of one's own (see :data:`ControllerFactory`); ``progress(t)`` is called with
     the simulated time [s]."""
     if not isinstance(scenario, Scenario):

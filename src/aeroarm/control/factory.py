@@ -118,7 +118,7 @@ def make_controller(config: ControllerConfig | GeometricConfig, model: Controlle
     description = model.description
     actuators = ActuatorLimits.of(description)
     return WholeBodyController(
-        f"{config.type} ({config.label})", model, wbc_tasks(config, description),
+        f"{config.type} ({config.label}{'' if config.integral else ', no integral'})", model, wbc_tasks(config, description),
         wbc_limits(config, description, dt), make_solver(config.solver), integral_action(config, actuators),
         actuators, dt, clip=config.type == "wbc-unconstrained",
     )

@@ -15,7 +15,9 @@ G the generalised gravity, all at the current state: G[0:3] balances the whole r
 torque of the arm's centre-of-mass offset. The reference has no jerk, so Omega_d holds only the yaw rate and
 Omega_d_dot = 0 (Lee's J R^T R_d Omega_d_dot term vanishes). Gains from natural frequencies w [rad/s] and
 damping ratios zeta: k_x = m w_x^2, k_v = 2 zeta_x m w_x per world axis, k_R = w_R^2 J, k_Omega = 2 zeta_R w_R J.
-Rotor thrusts F = Ξ⁻¹ [f; tau], clipped to the thrust range.
+Rotor thrusts F = Ξ⁻¹ [f; tau] with yaw giving way first: the yaw torque is scaled down as far as needed to keep
+every rotor in its range (the rotors add only ~0.3 N m of yaw torque at hover, so a yaw step saturates them and
+clipping each rotor would take roll and pitch authority away); what is still out of range is clipped.
 
 Arm, in the base frame: the joint target q_r follows the end-effector reference (p_d, v_d) by damped least
 squares at q_r, J = J_E^B(q_r) (3 x n),
@@ -127,7 +129,6 @@ def desired_attitude(thrust_direction: Vector, yaw: float) -> Matrix:
 class GeometricController:
     """Stateful only through the arm's joint target q_r and its last rate; gains and limits are constant."""
 
-    name = "geometric"
 
     def __init__(self, model: ControllerModel, config: GeometricConfig, dt: float) -> None:
         description = model.description
@@ -140,6 +141,7 @@ class GeometricController:
         if np.any(self.q_low >= self.q_high):
             raise InputError(f"arm.joint_limit_margin_rad: {arm.joint_limit_margin_rad} rad leaves no range "
                              "inside some joint's limits")
+        self.name = "geometric" if config == GeometricConfig() else "geometric (modified)"
         self.model = model
         self.config = config
         self.dt = dt
@@ -183,15 +185,32 @@ class GeometricController:
         e_omega = omega - omega_d
         feedback = -self.k_r_per_inertia * e_r - self.k_omega_per_inertia * e_omega - np.cross(omega, omega_d)
         torque = inertia @ feedback + np.cross(omega, inertia @ omega) + terms.gravity[BASE_ANGULAR]
-        thrusts = self.limits.allocation.thrusts(np.concatenate([[thrust], torque]))
+        thrusts, yaw_scale = self._yaw_last(thrust, torque)
         joint_torques, target, ik_error = self._arm_torques(state, reference, terms)
         diagnostics = {
+            "yaw_torque_scale": yaw_scale,
             "attitude_error_rad": float(np.arccos(np.clip(0.5 * (np.trace(relative) - 1.0), -1.0, 1.0))),
             "collective_thrust_N": thrust,
             "joint_target": target,
             "ik_error_m": ik_error,
         }
         return self.limits.clipped(thrusts, joint_torques, rotation, diagnostics)
+
+    def _yaw_last(self, thrust: float, torque: Vector) -> tuple[Vector, float]:
+        """Rotor thrusts F = Ξ⁻¹ [f; tau_x; tau_y; a tau_z] [N] with the largest a in [0, 1] that keeps every
+        rotor in its range, and a: yaw gives way first when the rotors saturate (as multirotor mixers do), so
+        that clipping does not take the roll and pitch torque the attitude needs. a = 0 when thrust, roll and
+        pitch alone leave the range (then the command is clipped)."""
+        allocation = self.limits.allocation
+        without_yaw = allocation.thrusts(np.array([thrust, torque[0], torque[1], 0.0]))
+        per_yaw = allocation.inverse[:, 3] * torque[2]
+        low, high = self.limits.thrust_min - without_yaw, self.limits.thrust_max - without_yaw  # bounds on a per_yaw
+        if np.any(low > 0.0) or np.any(high < 0.0):
+            return without_yaw, 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            upper = np.where(per_yaw > 0.0, high / per_yaw, np.where(per_yaw < 0.0, low / per_yaw, np.inf))
+        scale = float(min(1.0, upper.min()))
+        return without_yaw + scale * per_yaw, scale
 
     def _arm_torques(self, state: RobotState, reference: TaskSample,
                      terms: ModelTerms) -> tuple[Vector, Vector, float]:

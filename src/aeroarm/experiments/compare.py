@@ -42,15 +42,28 @@ def scenarios_per_controller(name_or_path: str, types: Sequence[str], overrides:
     section = scenario_tree(name_or_path).get("controller") or {}
     if not isinstance(section, dict):
         raise InputError(f"{name_or_path}: controller: expected a mapping of controller fields")
-    own = CONFIGS.get(section.get("type", "wbc-qp"))
+    given = section.get("type", "wbc-qp")
+    if given not in CONFIGS:
+        raise InputError(f"{name_or_path}: controller.type: unknown type {given!r} (expected one of "
+                         f"{', '.join(CONTROLLER_TYPES)})")
+    fields = {item: _controller_field(item) for item in overrides}
+    for item, field in fields.items():
+        if field is not None and not any(field in CONFIGS[kind].model_fields for kind in types):
+            raise InputError(f"--set {item}: controller.{field}: none of the compared controllers "
+                             f"({', '.join(types)}) takes it")
     scenarios = {}
     for kind in types:
         config = CONFIGS[kind]
-        kept = {k: v for k, v in section.items() if k != "type"} if config is own else {}
-        sets = [item for item in overrides if not item.startswith("controller.")
-                or item.removeprefix("controller.").split(".", 1)[0].split("=", 1)[0].strip() in config.model_fields]
+        kept = {k: v for k, v in section.items() if k != "type"} if config is CONFIGS[given] else {}
+        sets = [item for item, field in fields.items() if field is None or field in config.model_fields]
         scenarios[kind] = load_scenario(name_or_path, [f"controller={json.dumps({**kept, 'type': kind})}", *sets])
     return scenarios
+
+
+def _controller_field(item: str) -> str | None:
+    """The controller field a ``--set controller.FIELD...=value`` changes; None for any other field."""
+    key = item.split("=", 1)[0].strip()
+    return key.removeprefix("controller.").split(".", 1)[0] if key.startswith("controller.") else None
 
 
 def run_comparison(out: Path, scenarios: dict[str, Scenario], workers: int = 2,
@@ -93,10 +106,16 @@ def table_markdown(metrics: dict[str, dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _label(metrics: dict) -> str:
+    """A run's legend entry: the controller's name, and how and when it stopped if it is not ``ok``."""
+    name = metrics["controller"]["name"]
+    return name if metrics["status"] == "ok" else f"{name}: {metrics['status']} {metrics['cause'].split(':')[0]}"
+
+
 def write_report(out: Path, scenario: str, metrics: dict[str, dict], robot: RobotDescription) -> list[Path]:
     """``out/table.md`` and the overlay figures ``out/figures/compare_*.png`` (base, yaw, end effector, rotor
     thrusts and joint angles with their limits)."""
-    runs = {m["controller"]["name"]: Columns(out / "runs" / kind / "log.h5") for kind, m in metrics.items()
+    runs = {_label(m): Columns(out / "runs" / kind / "log.h5") for kind, m in metrics.items()
             if m["rmse_base_m"] is not None}
     figures = write_comparison(out / "figures", "compare", scenario, runs, robot) if runs else []
     seeds = sorted({m["seed"] for m in metrics.values()})

@@ -61,7 +61,8 @@ def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], refer
                     ax.axhline(scale * bound, color="0.4", linestyle="--", linewidth=0.8)
         ax.set_ylabel(ylabels[i])
     entries = len(series) + (reference is not None)
-    axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=entries, frameon=False)
+    wide = sum(len(label) for label in series) > 60  # long labels (e.g. a run's status): two per row
+    axes[0, 0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2 if wide else entries, frameon=False)
     fig.suptitle(title, fontsize=10)
     axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()

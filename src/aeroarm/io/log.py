@@ -72,7 +72,11 @@ class StepLog:
                              for name, v in values.items()}
             self._check_room(values)
         elif values.keys() != self._buffers.keys():
-            raise ValueError(f"StepLog.add: columns {sorted(values)} differ from {sorted(self._buffers)}")
+            new, missing = sorted(values.keys() - self._buffers.keys()), sorted(self._buffers.keys() - values.keys())
+            raise ValueError(f"StepLog.add: step {self.n_steps} has other columns than the first"
+                             + (f"; new: {', '.join(new)}" if new else "")
+                             + (f"; missing: {', '.join(missing)}" if missing else "")
+                             + " (a controller's diagnostics must have the same keys at every step)")
         for name, value in values.items():
             self._buffers[name][self._rows] = value
         self._rows += 1

@@ -2,9 +2,9 @@
 written atomically: the new output is staged in a hidden sibling folder and swapped in by renames, so an earlier
 output stays intact until the new one is complete, and nothing is left half-written when anything fails.
 
-Every output holds a manifest, ``.aeroarm.json``: its kind (``run``, ``reproduce``, ``compare``, ``export``) and the entries
-aeroarm wrote. Only a folder whose manifest has the same kind, and which holds nothing else (but other aeroarm
-outputs, such as an export inside a run), is ever replaced.
+Every output holds a manifest, ``.aeroarm.json``: its kind (``run``, ``reproduce``, ``compare``, ``export``), the
+entries aeroarm wrote at its top and every file below it. Only a folder whose manifest has the same kind, and which
+holds nothing else at any depth (but other aeroarm outputs, such as an export inside a run), is ever replaced.
 """
 
 from __future__ import annotations
@@ -33,6 +33,31 @@ def _manifest(folder: Path) -> dict | None:
     if not (isinstance(manifest, dict) and manifest.get("kind") in KINDS and isinstance(manifest.get("entries"), list)):
         return None
     return manifest
+
+
+def _files(folder: Path) -> list[str]:
+    """Every file below ``folder`` (but its manifest), as sorted relative POSIX paths."""
+    return sorted(str(Path(root, name).relative_to(folder).as_posix()) for root, _, names in os.walk(folder)
+                  for name in names if Path(root, name) != folder / MANIFEST)
+
+
+def _foreign(folder: Path, files: set[str]) -> list[str]:
+    """What below ``folder`` aeroarm did not write: files not in ``files`` and folders that hold none of them,
+    leaving out nested aeroarm outputs (a folder with its own manifest, such as an export inside a run)."""
+    folders = {str(parent.as_posix()) for name in files for parent in Path(name).parents} - {"."}
+    foreign = []
+    for root, dirs, names in os.walk(folder):
+        here = Path(root).relative_to(folder)
+        for name in list(dirs):
+            path = (here / name).as_posix()
+            if _manifest(folder / path) is not None:
+                dirs.remove(name)  # a nested aeroarm output: replaced with this one
+            elif path not in folders:
+                foreign.append(path + "/")
+                dirs.remove(name)
+        foreign += [(here / name).as_posix() for name in names
+                    if (here / name).as_posix() not in files and not (here == Path(".") and name == MANIFEST)]
+    return sorted(foreign)
 
 
 def check_output_directory(out: Path, kind: str) -> Path:
@@ -64,8 +89,10 @@ def check_output_directory(out: Path, kind: str) -> Path:
         article = "an" if kind[0] in "aeiou" else "a"
         raise InputError(f"--out {out}: is an aeroarm {manifest['kind']} output, which {article} {kind} does not "
                          "replace")
-    foreign = [name for name in entries if name != MANIFEST and name not in manifest["entries"]
-               and _manifest(resolved / name) is None]
+    if not isinstance(manifest.get("files"), list):
+        raise InputError(f"--out {out}: was written by an earlier aeroarm whose {MANIFEST} does not list its files; "
+                         "delete it or give a new folder")
+    foreign = _foreign(resolved, set(manifest["files"]))
     if foreign:
         raise InputError(f"--out {out}: holds entries aeroarm did not write ({', '.join(foreign[:3])}); move them "
                          "or give a new folder")
@@ -90,7 +117,8 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
     swapped = False
     try:
         yield staging
-        (staging / MANIFEST).write_text(json.dumps({"kind": kind, "entries": sorted(os.listdir(staging))}))
+        (staging / MANIFEST).write_text(json.dumps({"kind": kind, "entries": sorted(os.listdir(staging)),
+                                                    "files": _files(staging)}))
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary folder

@@ -1,5 +1,9 @@
 """Run health: when a run has lost tracking, what it warns about, and the pre-flight hover margin.
 
+A run that finishes without losing tracking but outside its limits (a commanded rotor thrust or joint torque
+beyond its range, or a measured joint angle beyond its limits) is ``failed``: it did not do what was asked within
+its limits.
+
 Errors are on the true state against the reference (base position in the world frame and end effector in the
 base frame, Euclidean norms [m]; yaw, wrapped, absolute [rad]), sampled at the control rate. A run is ``lost``
 when an error stays above its ``lost_*`` threshold for ``lost_after_s`` without a break (the run stops there),
@@ -12,10 +16,15 @@ from __future__ import annotations
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from aeroarm.robot.description import RobotDescription
 from aeroarm.schema import Real
 
 AT_BOUND_TOLERANCE_N = 1e-6
 """A commanded rotor thrust within this of a bound [N] counts as saturated."""
+VIOLATION_TOLERANCE = 1e-6
+"""A commanded rotor thrust [N] or joint torque [N m] beyond its limit by more than this, or a measured joint angle
+beyond its range by more than this [rad], is a violation: the run did not stay within its limits."""
+LIMITS = ("thrust", "joint_torque", "joint_position")
 
 
 TRACKED = (
@@ -53,6 +62,42 @@ class HealthConfig(BaseModel):
     def lost_thresholds(self) -> tuple[float, ...]:
         """The ``lost_*`` thresholds in the order of :data:`TRACKED`."""
         return tuple(getattr(self, f"lost_{key}") for _, key, _ in TRACKED)
+
+
+def violation_masks(robot: RobotDescription, thrusts: np.ndarray, torques: np.ndarray,
+                    q: np.ndarray) -> dict[str, np.ndarray]:
+    """Per control step (rows of the arrays) and per limit of :data:`LIMITS`: whether a commanded rotor thrust, a
+    commanded joint torque or a measured joint angle is beyond its limit by more than VIOLATION_TOLERANCE."""
+    airframe, tol = robot.airframe, VIOLATION_TOLERANCE
+    return {
+        "thrust": np.any((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol), axis=-1),
+        "joint_torque": np.any(np.abs(torques) > robot.torque_max + tol, axis=-1),
+        "joint_position": np.any((q > robot.q_max + tol) | (q < robot.q_min - tol), axis=-1),
+    }
+
+
+class LimitMonitor:
+    """Online count of the control steps that violate a limit (:func:`violation_masks`), and the first time."""
+
+    def __init__(self, robot: RobotDescription) -> None:
+        self.robot = robot
+        self.steps = dict.fromkeys(LIMITS, 0)
+        self.first: dict[str, float] = {}
+
+    def update(self, t: float, thrusts: np.ndarray, torques: np.ndarray, q: np.ndarray) -> None:
+        for limit, violated in violation_masks(self.robot, thrusts, torques, q).items():
+            if violated:
+                self.steps[limit] += 1
+                self.first.setdefault(limit, t)
+
+    def cause(self) -> str | None:
+        """Why a run that finished is not ``ok`` for its limits ("t = FIRST s: ..."), or None."""
+        if not self.first:
+            return None
+        first = min(self.first.values())
+        broken = ", ".join(f"{limit} limit exceeded on {self.steps[limit]} control steps from "
+                           f"t = {self.first[limit]:.3f} s" for limit in LIMITS if limit in self.first)
+        return f"t = {first:.3f} s: outside the limits: {broken}"
 
 
 class TrackingMonitor:

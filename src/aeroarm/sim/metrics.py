@@ -16,11 +16,10 @@ import numpy as np
 
 from aeroarm.conventions import BASE_LINEAR, JOINTS, wrap_angle
 from aeroarm.robot.description import RobotDescription
-from aeroarm.sim.health import TRACKED, error_warning, saturation_warning
+from aeroarm.sim.health import TRACKED, VIOLATION_TOLERANCE, error_warning, saturation_warning, violation_masks
 from aeroarm.sim.recording import RunLog
 from aeroarm.sim.scenario import Scenario
 
-VIOLATION_TOLERANCE = 1e-6
 MEASURED_KEYS = ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "final_ee_error_m",
                  "final_yaw_error_rad", "qp", "violations", "clipped_steps", "time_at_limit_s", "extremes",
                  "wall_time_s", "real_time_factor", "control_step_us")
@@ -98,7 +97,6 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     del rotation
     yaw_error = wrap_angle(a["ref_yaw"] - yaw)
     thrusts, torques, q = a["thrusts"], a["joint_torques"], a["q"]
-    tol = VIOLATION_TOLERANCE
     step_us = np.asarray(log.control_step_us)
     simulated = float(a["time"][-1])
     metrics = {
@@ -111,12 +109,9 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
         "final_ee_error_m": float(np.linalg.norm(ee_error[-1])),
         "final_yaw_error_rad": float(abs(yaw_error[-1])),
         "qp": qp_metrics(a, getattr(controller, "solver", "")) if "qp_iterations" in a else None,
-        "violations": {
-            "thrust": int(np.sum(np.any((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol), axis=1))),
-            "joint_torque": int(np.sum(np.any(np.abs(torques) > robot.torque_max + tol, axis=1))),
-            "joint_position": int(np.sum(np.any((q > robot.q_max + tol) | (q < robot.q_min - tol), axis=1))),
-        },
-        "clipped_steps": {group: int(np.sum(a[f"clipped_{group}"])) for group in ("thrust", "joint_torque")},
+        "violations": {limit: int(np.sum(mask)) for limit, mask in violation_masks(robot, thrusts, torques, q).items()},
+        "clipped_steps": {group: int(np.sum(a[f"clipped_{group}"])) if f"clipped_{group}" in a else None
+                          for group in ("thrust", "joint_torque")},
         "time_at_limit_s": time_at_limit(a, robot, scenario.control_period),
         "extremes": {
             "thrust_min_N": float(thrusts.min()),

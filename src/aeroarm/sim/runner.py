@@ -6,7 +6,8 @@ when a path is given). The run stops with its time and cause when it
 
 - diverges: MuJoCo reports an unstable state, the state or a command is not finite, the base tilts beyond
   80 deg, |p_B| exceeds 100 m, a rate exceeds 1e3, or the base moves in a way its velocity cannot explain;
-- fails: the controller or the estimator cannot produce a command;
+- fails: the controller or the estimator cannot produce a command, or (judged when it ends) the run broke a
+  limit: a commanded rotor thrust or joint torque, or a measured joint angle, beyond its range;
 - loses tracking (``lost``): the base or end-effector error stays above the ``health`` thresholds.
 """
 
@@ -32,7 +33,7 @@ from aeroarm.reference.tasks import TaskReference, TaskSample
 from aeroarm.robot.description import RobotDescription
 from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
-from aeroarm.sim.health import TrackingMonitor
+from aeroarm.sim.health import LimitMonitor, TrackingMonitor
 from aeroarm.sim.preflight import MAX_TILT_DEG, Posture, check_base_reference, check_hover, check_start, reachable_postures
 from aeroarm.sim.recording import RunLog, estimate_columns, step_columns
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
@@ -163,6 +164,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
     sensing = SensingLoop(scenario.sensing, scenario.seed, scenario.control_period) if scenario.sensing.enabled else None
     feed_estimate = sensing is not None and scenario.sensing.controller_input == "estimate"
     monitor = TrackingMonitor(scenario.health)
+    limits = LimitMonitor(setup.truth)
     control_every = scenario.ticks_per(scenario.rates.control_hz)
     imu_every = scenario.ticks_per(scenario.sensing.imu.rate_hz) if sensing is not None else 0
     n_ticks = int(round(scenario.duration_s * scenario.tick_hz))
@@ -197,6 +199,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
                 log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
                 return
+            limits.update(t, command.thrusts, command.joint_torques, truth.robot.q)
             lost = monitor.update(t, tracking_errors(truth, ref))
             if lost is not None:
                 log.status, log.cause = "lost", f"t = {t:.3f} s: {lost}"
@@ -205,6 +208,8 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             lost = monitor.finish()
             if lost is not None:
                 log.status, log.cause = "lost", f"t = {t:.3f} s: {lost}"
+            elif limits.cause() is not None:
+                log.status, log.cause = "failed", limits.cause()
             return
         previous, truth = truth, plant.step(command.thrusts, command.joint_torques, per_tick)
         cause = divergence(plant, previous, truth)
