@@ -60,6 +60,8 @@ class WholeBodyController:
         self.actuators = actuators
         self.dt = dt
         self.clip = clip
+        self._relaxable = [limit.name for limit in self.limits if limit.relaxable and not limit.equality]
+        self._inequalities = [limit.name for limit in self.limits if not limit.equality]
         self._row_names: tuple[str, ...] = ()
 
     @property
@@ -94,6 +96,7 @@ class WholeBodyController:
         built = self.build_problem(state, ref)
         problem, terms, force = built.problem, built.inputs.terms, built.inputs.force
         self._row_names = problem.ineq_names
+        row_names = np.asarray(problem.ineq_names)
         solution, fallback = self._solve(problem)
         if solution.x is not None:
             nu_dot_r = solution.x
@@ -102,7 +105,7 @@ class WholeBodyController:
             torques = u[JOINTS].copy()
             active = problem.active_set(nu_dot_r)
             if fallback == FALLBACK_RELAXED:  # those rows were not in the problem solved
-                active &= np.isin(problem.ineq_names, self._relaxable, invert=True)
+                active &= np.isin(row_names, self._relaxable, invert=True)
             command = (self.actuators.clipped(thrusts, torques, state.rotation) if self.clip else
                        Command(thrusts, torques, u, {"clipped_thrust": False, "clipped_joint_torque": False}))
         else:
@@ -127,15 +130,10 @@ class WholeBodyController:
             "qp_ok": fallback == FALLBACK_NONE,
             "qp_fallback": fallback,
             "qp_active": active,
-            **{f"active_{limit.name}": int(active[np.asarray(problem.ineq_names) == limit.name].sum())
-               for limit in self.limits if not limit.equality},
+            **{f"active_{name}": int(active[row_names == name].sum()) for name in self._inequalities},
             **{f"task_error_{term.name}": term.error for term in built.tasks if term.error is not None},
         }
         return Command(command.thrusts, command.joint_torques, command.generalised_force, diagnostics)
-
-    @property
-    def _relaxable(self) -> list[str]:
-        return [limit.name for limit in self.limits if limit.relaxable and not limit.equality]
 
     def _solve(self, problem: QPProblem) -> tuple[QPSolution, int]:
         """The QP; if it fails, without the relaxable limits' rows; if that fails too, no solution (safe

@@ -151,11 +151,17 @@ def error_warning(what: str, time: np.ndarray, error: np.ndarray, threshold: flo
             f"for {dt * int(above.sum()):.2f} s in all, first at t = {time[stretches[0][0]]:.2f} s)")
 
 
+def rotor_at_bound(thrusts: np.ndarray, thrust_min: float, thrust_max: float) -> np.ndarray:
+    """Per control step (rows of ``thrusts`` [N]): whether some rotor's commanded thrust is at a bound (within
+    AT_BOUND_TOLERANCE_N)."""
+    return np.any((thrusts >= thrust_max - AT_BOUND_TOLERANCE_N) | (thrusts <= thrust_min + AT_BOUND_TOLERANCE_N),
+                  axis=-1)
+
+
 def saturation_warning(time: np.ndarray, thrusts: np.ndarray, thrust_min: float, thrust_max: float,
                        fraction: float) -> str | None:
     """A warning when some rotor's commanded thrust [N] sat at a bound on more than ``fraction`` of the steps."""
-    at_bound = np.any((thrusts >= thrust_max - AT_BOUND_TOLERANCE_N) | (thrusts <= thrust_min + AT_BOUND_TOLERANCE_N),
-                      axis=1)
+    at_bound = rotor_at_bound(thrusts, thrust_min, thrust_max)
     share = float(at_bound.mean()) if at_bound.size else 0.0
     if share <= fraction or not at_bound.any():
         return None

@@ -16,7 +16,8 @@ import numpy as np
 
 from aeroarm.conventions import BASE_LINEAR, JOINTS, wrap_angle
 from aeroarm.robot.description import RobotDescription
-from aeroarm.sim.health import TRACKED, VIOLATION_TOLERANCE, error_warning, saturation_warning, violation_masks
+from aeroarm.sim.health import (TRACKED, VIOLATION_TOLERANCE, error_warning, rotor_at_bound, saturation_warning,
+                                violation_masks)
 from aeroarm.sim.recording import RunLog
 from aeroarm.sim.scenario import Scenario
 
@@ -89,7 +90,6 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     }
     if "time" not in a:  # stopped before its first control step was logged: nothing to measure
         return {**header, **dict.fromkeys(MEASURED_KEYS), "warnings": []}
-    airframe = robot.airframe
     base_error = a["ref_base_position"] - a["base_position"]
     ee_error = a["ref_ee_position_base"] - a["ee_position_base"]
     rotation = a["rotation"]
@@ -156,7 +156,7 @@ def time_at_limit(a: Mapping[str, np.ndarray], robot: RobotDescription, period: 
     the same measure for every controller."""
     airframe, tol = robot.airframe, VIOLATION_TOLERANCE
     thrusts, torques, q = a["thrusts"], a["joint_torques"], a["q"]
-    at_thrust = np.any((thrusts >= airframe.thrust_max - tol) | (thrusts <= airframe.thrust_min + tol), axis=1)
+    at_thrust = rotor_at_bound(thrusts, airframe.thrust_min, airframe.thrust_max)
     at_torque = np.any(np.abs(torques) >= robot.torque_max - tol, axis=1)
     at_position = np.any((q >= robot.q_max - 1e-3) | (q <= robot.q_min + 1e-3), axis=1)
     return {group: float(np.sum(steps) * period) for group, steps in
