@@ -8,6 +8,9 @@ All quantities SI (m, s, kg, N, rad).
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -32,16 +35,23 @@ JOINTS = slice(6, None)
 
 
 def selector(nv: int, block: slice) -> Matrix:
-    """The rows of the identity (nv x nv) that select one block of nu or u, e.g. ``selector(nv, JOINTS)``."""
-    rows = np.arange(nv)[block]
+    """The rows of the identity (nv x nv) that select one block of nu or u, e.g. ``selector(nv, JOINTS)``
+    (read-only, one array per nv and block)."""
+    return _selector(nv, block.start, block.stop)
+
+
+@functools.lru_cache(maxsize=None)
+def _selector(nv: int, start: int | None, stop: int | None) -> Matrix:
+    rows = np.arange(nv)[start:stop]
     s = np.zeros((rows.size, nv))
     s[np.arange(rows.size), rows] = 1.0
+    s.setflags(write=False)
     return s
 
 
 def skew(a: ArrayLike) -> Matrix:
     """S(a) with S(a) b = a x b."""
-    x, y, z = np.asarray(a, dtype=float)
+    x, y, z = np.asarray(a, dtype=float).tolist()
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
@@ -90,7 +100,8 @@ def so3_log(r: ArrayLike) -> Vector:
 
 def quat_wxyz_to_matrix(q: ArrayLike) -> Matrix:
     """Rotation matrix of a unit quaternion stored w-first (MuJoCo order)."""
-    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    q = np.asarray(q, dtype=float)
+    w, x, y, z = (q / math.sqrt(q.dot(q))).tolist()
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -102,21 +113,21 @@ def quat_wxyz_to_matrix(q: ArrayLike) -> Matrix:
 
 def matrix_to_quat_wxyz(r: ArrayLike) -> Vector:
     """Unit quaternion (w-first, w >= 0) of a rotation matrix (Shepperd's method)."""
-    m = np.asarray(r, dtype=float)
-    tr = np.trace(m)
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = np.asarray(r, dtype=float).tolist()
+    tr = m00 + m11 + m22
     if tr > 0.0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        q = np.array([0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s])
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = np.array([(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s])
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = np.array([(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s])
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = np.array([0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s])
+    elif m00 > m11 and m00 > m22:
+        s = 2.0 * math.sqrt(1.0 + m00 - m11 - m22)
+        q = np.array([(m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s])
+    elif m11 > m22:
+        s = 2.0 * math.sqrt(1.0 + m11 - m00 - m22)
+        q = np.array([(m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s])
     else:
-        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = np.array([(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s])
-    q = q / np.linalg.norm(q)
+        s = 2.0 * math.sqrt(1.0 + m22 - m00 - m11)
+        q = np.array([(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s])
+    q /= math.sqrt(q.dot(q))
     return q if q[0] >= 0.0 else -q
 
 
@@ -158,19 +169,21 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64]:
     return np.where(w == -np.pi, np.pi, w)
 
 
-def velocity_transform(r: ArrayLike, n_joints: int) -> Matrix:
+def velocity_transform(r: ArrayLike, n_joints: int, out: Matrix | None = None) -> Matrix:
     """T = blkdiag(R, I3, I_n) with nu = T v_pin (docs/model.md#velocity-transform).
 
     Pinocchio's free-flyer velocity is v_pin = [R^T pdot (base); omega_B (base); qdot]; the paper's is
-    nu = [pdot (world); omega_B (base); qdot].
+    nu = [pdot (world); omega_B (base); qdot]. ``out``: the array an earlier call returned, for the same
+    ``n_joints``; only its R block is rewritten.
     """
-    t = np.eye(6 + n_joints)
-    t[0:3, 0:3] = np.asarray(r, dtype=float)
+    t = np.eye(6 + n_joints) if out is None else out
+    t[0:3, 0:3] = r
     return t
 
 
-def velocity_transform_rate(r: ArrayLike, omega_body: ArrayLike, n_joints: int) -> Matrix:
-    """Tdot = blkdiag(R S(omega_B), 0, 0) (docs/model.md#velocity-transform)."""
-    td = np.zeros((6 + n_joints, 6 + n_joints))
+def velocity_transform_rate(r: ArrayLike, omega_body: ArrayLike, n_joints: int, out: Matrix | None = None) -> Matrix:
+    """Tdot = blkdiag(R S(omega_B), 0, 0) (docs/model.md#velocity-transform); ``out`` as in
+    :func:`velocity_transform`."""
+    td = np.zeros((6 + n_joints, 6 + n_joints)) if out is None else out
     td[0:3, 0:3] = np.asarray(r, dtype=float) @ skew(omega_body)
     return td

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-
-import numpy as np
 
 from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, JOINTS, Matrix, Vector
 
@@ -38,9 +37,5 @@ class RobotState:
         return self.nu[JOINTS]
 
     def is_finite(self) -> bool:
-        return bool(
-            np.all(np.isfinite(self.position))
-            and np.all(np.isfinite(self.rotation))
-            and np.all(np.isfinite(self.nu))
-            and np.all(np.isfinite(self.q))
-        )
+        """No NaN or infinity anywhere (a sum of finite numbers this large is never formed by a physical state)."""
+        return math.isfinite(float(self.position.sum() + self.rotation.sum() + self.nu.sum() + self.q.sum()))

@@ -23,6 +23,7 @@ class IntegralAction:
         self.force_limit = force_limit
         self.reference_velocity: Vector | None = None
         self.saturated = False
+        self._identity_term = np.zeros((0, 0))  # b I, built at the first step's size
 
     def reset(self, nu: Vector) -> None:
         """nu_r := nu (at start or on a controller switch only)."""
@@ -33,7 +34,9 @@ class IntegralAction:
         if self.reference_velocity is None:
             self.reset(nu)
         s = self.reference_velocity - nu
-        gain = coriolis + self.mass_gain * mass + self.identity_gain * np.eye(nu.size)
+        if self._identity_term.shape[0] != nu.size:
+            self._identity_term = self.identity_gain * np.eye(nu.size)
+        gain = coriolis + self.mass_gain * mass + self._identity_term
         force = gain @ s
         ratio = float(np.max(np.abs(force) / self.force_limit))
         self.saturated = ratio > 1.0

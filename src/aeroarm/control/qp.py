@@ -6,6 +6,7 @@ and quadprog. Iteration counts are the solver's own: quadprog counts the equalit
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -37,22 +38,31 @@ class QPProblem:
         equalities: list[tuple[Matrix, Vector]],
         inequalities: list[tuple[str, Matrix, Vector]],
     ) -> QPProblem:
-        """Sum the objectives, stack the rows. Terms over the leading entries of x only (fewer columns than the
-        widest term) are padded with zeros."""
+        """Sum the objectives (in order), stack the rows. Terms over the leading entries of x only (fewer columns
+        than the widest term) are padded with zeros."""
         n = max([h.shape[0] for h, _ in objectives] + [a.shape[1] for a, _ in equalities]
                 + [g.shape[1] for _, g, _ in inequalities])
-        hessian = sum(_square(h, n) for h, _ in objectives)
-        gradient = sum(_columns(c, n) for _, c in objectives)
-        names = tuple(name for name, g, _ in inequalities for _ in range(g.shape[0]))
+        hessian = _square(objectives[0][0], n) + _square(objectives[1][0], n) if len(objectives) > 1 else \
+            _square(objectives[0][0], n).copy()
+        gradient = _columns(objectives[0][1], n) + _columns(objectives[1][1], n) if len(objectives) > 1 else \
+            _columns(objectives[0][1], n).copy()
+        for h, c in objectives[2:]:
+            hessian += _square(h, n)
+            gradient += _columns(c, n)
         return QPProblem(
             hessian=0.5 * (hessian + hessian.T),
             gradient=gradient,
-            eq_matrix=np.vstack([_columns(a, n) for a, _ in equalities]) if equalities else np.zeros((0, n)),
-            eq_vector=np.concatenate([b for _, b in equalities]) if equalities else np.zeros(0),
-            ineq_matrix=np.vstack([_columns(g, n) for _, g, _ in inequalities]) if inequalities else np.zeros((0, n)),
-            ineq_vector=np.concatenate([h for _, _, h in inequalities]) if inequalities else np.zeros(0),
-            ineq_names=names,
+            eq_matrix=_stacked([_columns(a, n) for a, _ in equalities], (0, n)),
+            eq_vector=_stacked([b for _, b in equalities], (0,)),
+            ineq_matrix=_stacked([_columns(g, n) for _, g, _ in inequalities], (0, n)),
+            ineq_vector=_stacked([h for _, _, h in inequalities], (0,)),
+            ineq_names=_row_names(tuple((name, g.shape[0]) for name, g, _ in inequalities)),
         )
+
+    @property
+    def ineq_blocks(self) -> dict[str, slice]:
+        """The contiguous rows of each limit among the inequality rows (limits with rows only)."""
+        return _blocks(self.ineq_names)
 
     def without(self, names: Sequence[str]) -> QPProblem:
         """The problem without the inequality rows of the limits ``names``."""
@@ -71,6 +81,25 @@ class QPProblem:
         """Boolean mask of the inequality rows active (within tolerance) at x, in the order of ``ineq_names``."""
         slack = self.ineq_vector - self.ineq_matrix @ x
         return slack <= ACTIVE_TOLERANCE * (1.0 + np.abs(self.ineq_vector))
+
+
+def _stacked(parts: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
+    return np.concatenate(parts) if parts else np.zeros(empty)
+
+
+@functools.lru_cache(maxsize=64)
+def _row_names(counts: tuple[tuple[str, int], ...]) -> tuple[str, ...]:
+    """One name per row, from (name, number of rows) in order."""
+    return tuple(name for name, rows in counts for _ in range(rows))
+
+
+@functools.lru_cache(maxsize=64)
+def _blocks(names: tuple[str, ...]) -> dict[str, slice]:
+    blocks: dict[str, slice] = {}
+    for i, name in enumerate(names):
+        start = blocks[name].start if name in blocks else i
+        blocks[name] = slice(start, i + 1)
+    return blocks
 
 
 def _square(h: Matrix, n: int) -> Matrix:
@@ -101,13 +130,23 @@ class QPSolution:
 def daqp_rows(problem: QPProblem) -> tuple[Matrix, Vector, Vector, np.ndarray]:
     """DAQP's form of the rows: A = [A_eq; G], bounds b_eq <= A_eq x <= b_eq (sense 5: equality) and
     -inf <= G x <= h."""
-    a = np.vstack([problem.eq_matrix, problem.ineq_matrix])
+    n_eq, n_ineq = problem.eq_vector.size, problem.ineq_vector.size
+    a = np.concatenate([problem.eq_matrix, problem.ineq_matrix])
     upper = np.concatenate([problem.eq_vector, problem.ineq_vector])
-    lower = np.concatenate([problem.eq_vector, np.full(problem.ineq_vector.size, -INFINITY)])
-    sense = np.concatenate(
-        [np.full(problem.eq_vector.size, 5, dtype=np.int32), np.zeros(problem.ineq_vector.size, dtype=np.int32)]
-    )
-    return a, upper, lower, sense
+    lower, sense = _lower_and_sense(n_eq, n_ineq)
+    lower = lower.copy()
+    lower[:n_eq] = problem.eq_vector
+    return a, upper, lower, sense.copy()  # DAQP writes its working set into the senses
+
+
+@functools.lru_cache(maxsize=16)
+def _lower_and_sense(n_eq: int, n_ineq: int) -> tuple[Vector, np.ndarray]:
+    """The templates (read-only) of the lower bounds (-inf on the inequality rows) and of DAQP's row senses."""
+    lower = np.concatenate([np.zeros(n_eq), np.full(n_ineq, -INFINITY)])
+    sense = np.concatenate([np.full(n_eq, 5, dtype=np.int32), np.zeros(n_ineq, dtype=np.int32)])
+    lower.setflags(write=False)
+    sense.setflags(write=False)
+    return lower, sense
 
 
 class DaqpSolver:

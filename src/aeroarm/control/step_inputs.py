@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 from aeroarm.control.controller import ActuatorLimits
+from aeroarm.control.limits.thrust import rotor_thrust_map
 from aeroarm.control.limits.wrench import AffineForce
-from aeroarm.conventions import Vector
+from aeroarm.conventions import Matrix, Vector
 from aeroarm.model.dynamics import ModelTerms
 from aeroarm.reference.tasks import TaskSample
 from aeroarm.state import RobotState
@@ -31,6 +33,11 @@ class StepInputs:
     integral_force: Vector
     """L s [world force (N); base torque (N m); joint torques (N m)], part of ``force.bias``; zero without the
     integral."""
+
+    @cached_property
+    def thrust_map(self) -> Matrix:
+        """Ξ⁻¹ P_B of the known allocation (rotor thrusts F = Ξ⁻¹ P_B u), computed once per step."""
+        return rotor_thrust_map(self.actuators.allocation, self.force)
 
     @property
     def n_redundant(self) -> int:

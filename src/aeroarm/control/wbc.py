@@ -20,7 +20,6 @@ import numpy as np
 from aeroarm.control.controller import ActuatorLimits, Command, Conditions
 from aeroarm.control.integral import IntegralAction
 from aeroarm.control.limits.limit import Limit
-from aeroarm.control.limits.thrust import rotor_thrust_map
 from aeroarm.control.limits.wrench import AffineForce
 from aeroarm.control.qp import QPProblem, QPSolution, QPSolver
 from aeroarm.control.step_inputs import StepInputs
@@ -106,20 +105,19 @@ class WholeBodyController:
         built = self.build_problem(state, ref)
         problem, terms, force = built.problem, built.inputs.terms, built.inputs.force
         self._row_names = problem.ineq_names
-        row_names = np.asarray(problem.ineq_names)
         solution, fallback = self._solve(problem)
         allocation = self.actuators.allocation
         if solution.x is not None:
             nv = state.nu.size
             nu_dot_r = solution.x[:nv]
             u = terms.mass @ nu_dot_r + force.bias
-            thrusts = rotor_thrust_map(allocation, force) @ u
+            thrusts = built.inputs.thrust_map @ u
             if built.inputs.n_redundant:
                 thrusts = thrusts + allocation.null_space @ solution.x[nv:]
             torques = u[JOINTS].copy()
             active = problem.active_set(solution.x)
             if fallback == FALLBACK_RELAXED:  # those rows were not in the problem solved
-                active &= np.isin(row_names, self._relaxable, invert=True)
+                active &= np.isin(problem.ineq_names, self._relaxable, invert=True)
             command = (self.actuators.clipped(thrusts, torques, state.rotation) if self.clip else
                        Command(thrusts, torques, u, {"clipped_thrust": False, "clipped_joint_torque": False}))
         else:
@@ -127,13 +125,14 @@ class WholeBodyController:
             # the integral restarts from the current velocity.
             nu_dot_r = np.zeros_like(state.nu)
             u = terms.coriolis @ state.nu + terms.gravity
-            thrusts = rotor_thrust_map(allocation, force) @ u
+            thrusts = built.inputs.thrust_map @ u
             command = self.actuators.clipped(thrusts, u[JOINTS], state.rotation)
             active = np.zeros(len(problem.ineq_names), dtype=bool)
             if self.integral is not None:
                 self.integral.reset(state.nu)
         if self.integral is not None:
             self.integral.integrate(nu_dot_r, self.dt)
+        blocks = problem.ineq_blocks
         diagnostics = {
             **command.diagnostics,
             "integral_velocity_error": built.integral_velocity_error,
@@ -144,7 +143,8 @@ class WholeBodyController:
             "qp_ok": fallback == FALLBACK_NONE,
             "qp_fallback": fallback,
             "qp_active": active,
-            **{f"active_{name}": int(active[row_names == name].sum()) for name in self._inequalities},
+            **{f"active_{name}": int(np.count_nonzero(active[blocks[name]])) if name in blocks else 0
+               for name in self._inequalities},
             **{f"task_error_{term.name}": term.error for term in built.tasks if term.error is not None},
         }
         return Command(command.thrusts, command.joint_torques, command.generalised_force, diagnostics)

@@ -17,7 +17,6 @@ from aeroarm.conventions import (
     Matrix,
     Vector,
     matrix_to_quat_wxyz,
-    quat_wxyz_to_xyzw,
     velocity_transform,
     velocity_transform_rate,
 )
@@ -47,8 +46,8 @@ class ModelTerms:
 
 def pinocchio_configuration(state: RobotState) -> Vector:
     """q_pin = [p_B; quaternion x-y-z-w; q]."""
-    quat = quat_wxyz_to_xyzw(matrix_to_quat_wxyz(state.rotation))
-    return np.concatenate([state.position, quat, state.q])
+    w, x, y, z = matrix_to_quat_wxyz(state.rotation).tolist()
+    return np.concatenate([state.position, (x, y, z, w), state.q])
 
 
 class ControllerModel:
@@ -64,19 +63,24 @@ class ControllerModel:
         self.nv = 6 + self.n_joints
         self.ee_frame = self.model.getFrameId(description.end_effector)
         self.arm_ee_frame = self.arm.getFrameId(description.end_effector)
+        self._transform = velocity_transform(np.eye(3), self.n_joints)
+        self._transform_rate = velocity_transform_rate(np.eye(3), np.zeros(3), self.n_joints)
+        self._lower = np.tril_indices(self.nv, -1)
+        self._zero_joints = np.zeros(self.n_joints)
 
     def evaluate(self, state: RobotState) -> ModelTerms:
         """M, C, G and end-effector terms at ``state`` (paper eqs. gauss_dynamics, composite_terms)."""
         q_pin = pinocchio_configuration(state)
-        t = velocity_transform(state.rotation, self.n_joints)
+        t = velocity_transform(state.rotation, self.n_joints, out=self._transform)
         v_pin = t.T @ state.nu
-        m_pin = pin.crba(self.model, self.data, q_pin)
-        m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T
+        m_pin = pin.crba(self.model, self.data, q_pin).copy()
+        m_pin[self._lower] = m_pin.T[self._lower]  # CRBA fills the upper triangle only
         c_pin = pin.computeCoriolisMatrix(self.model, self.data, q_pin, v_pin)
         g_pin = pin.computeGeneralizedGravity(self.model, self.data, q_pin)
-        tdot = velocity_transform_rate(state.rotation, state.angular_velocity, self.n_joints)
-        mass = t @ m_pin @ t.T
-        coriolis = t @ c_pin @ t.T + t @ m_pin @ tdot.T
+        tdot = velocity_transform_rate(state.rotation, state.angular_velocity, self.n_joints, out=self._transform_rate)
+        t_m = t @ m_pin
+        mass = t_m @ t.T
+        coriolis = t @ c_pin @ t.T + t_m @ tdot.T
         gravity = t @ g_pin
         p_e, j_e, drift_e = self.arm_kinematics(state.q, state.dq)
         return ModelTerms(
@@ -90,7 +94,7 @@ class ControllerModel:
 
     def arm_kinematics(self, q: Vector, dq: Vector) -> tuple[Vector, Matrix, Vector]:
         """p_E^B [m], J_E^B (3 x n) and Jdot_E^B qdot [m/s^2], base frame, from the fixed-base arm model."""
-        pin.forwardKinematics(self.arm, self.arm_data, q, dq, np.zeros(self.n_joints))
+        pin.forwardKinematics(self.arm, self.arm_data, q, dq, self._zero_joints)
         pin.updateFramePlacement(self.arm, self.arm_data, self.arm_ee_frame)
         position = self.arm_data.oMf[self.arm_ee_frame].translation.copy()
         drift = pin.getFrameClassicalAcceleration(self.arm, self.arm_data, self.arm_ee_frame, _LWA).linear.copy()

@@ -14,6 +14,7 @@ when a path is given). The run stops with its time and cause when it
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ import numpy as np
 
 from aeroarm.control.controller import Conditions, Controller
 from aeroarm.control.factory import make_controller
-from aeroarm.conventions import E3, Vector, rot_z, wrap_angle, yaw_of
+from aeroarm.conventions import Vector, rot_z
 from aeroarm.errors import InputError, SimulationError
 from aeroarm.io.log import StepLog
 from aeroarm.model.hover import static_hover_command
@@ -73,19 +74,20 @@ def divergence(plant: MujocoPlant, previous: PlantState, truth: PlantState) -> s
     robot = truth.robot
     if not robot.is_finite():
         return "non-finite state"
-    tilt = float(np.arccos(np.clip((robot.rotation @ E3)[2], -1.0, 1.0)))
+    tilt = math.acos(min(max(float(robot.rotation[2, 2]), -1.0), 1.0))  # angle between R e3 and e3
     if tilt > MAX_TILT_RAD:
         return f"tilt {np.rad2deg(tilt):.1f} deg beyond 80 deg"
-    if np.linalg.norm(robot.position) > MAX_POSITION_M:
-        return f"|p_B| = {np.linalg.norm(robot.position):.1f} m beyond 100 m"
-    if np.abs(robot.nu).max() > MAX_RATE:
+    position = robot.position
+    if math.sqrt(position.dot(position)) > MAX_POSITION_M:
+        return f"|p_B| = {np.linalg.norm(position):.1f} m beyond 100 m"
+    if float(np.abs(robot.nu).max()) > MAX_RATE:
         return "velocity blow-up"
-    moved = robot.position - previous.robot.position
+    moved = position - previous.robot.position
     dt = truth.time - previous.time
-    expected = 0.5 * dt * (robot.linear_velocity + previous.robot.linear_velocity)
-    gap = float(np.linalg.norm(moved - expected))
-    if gap > JUMP_TOLERANCE_M + 0.05 * float(np.linalg.norm(moved)) + 0.5 * JUMP_ACCELERATION * dt**2:
-        return f"non-physical jump: the base moved {np.linalg.norm(moved):.3f} m, its velocity explains {gap:.3f} m less"
+    gap_vector = moved - 0.5 * dt * (robot.linear_velocity + previous.robot.linear_velocity)
+    gap, distance = math.sqrt(gap_vector.dot(gap_vector)), math.sqrt(moved.dot(moved))
+    if gap > JUMP_TOLERANCE_M + 0.05 * distance + 0.5 * JUMP_ACCELERATION * dt**2:
+        return f"non-physical jump: the base moved {distance:.3f} m, its velocity explains {gap:.3f} m less"
     return None
 
 
@@ -260,6 +262,7 @@ def tracking_errors(truth: PlantState, ref: TaskSample) -> tuple[float, float, f
     """|base position error| [m] (world), |end-effector error| [m] (base frame), |yaw error| [rad] (wrapped):
     the errors :class:`~aeroarm.sim.health.TrackingMonitor` watches, on the true state."""
     robot = truth.robot
-    return (float(np.linalg.norm(ref.base_pos - robot.position)),
-            float(np.linalg.norm(ref.ee_pos - truth.ee_position_base)),
-            abs(float(wrap_angle(ref.yaw - yaw_of(robot.rotation)))))
+    base, ee = ref.base_pos - robot.position, ref.ee_pos - truth.ee_position_base
+    yaw_error = float(ref.yaw) - math.atan2(float(robot.rotation[1, 0]), float(robot.rotation[0, 0]))
+    return (math.sqrt(base.dot(base)), math.sqrt(ee.dot(ee)),
+            abs(math.remainder(yaw_error, 2.0 * math.pi)))

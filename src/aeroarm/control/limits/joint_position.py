@@ -16,6 +16,8 @@ Two constructions, usable alone or together (then the tighter of the two on each
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -37,15 +39,11 @@ CONTINUOUS_RANGE_TOLERANCE: float = 1e-6
 """A joint with q_max - q_min >= 2 pi - this [rad] is treated as continuous."""
 
 
-def del_prete_bounds(
-    q: ArrayLike,
-    dq: ArrayLike,
-    q_min: ArrayLike,
-    q_max: ArrayLike,
-    horizon: float,
-    braking_acceleration: ArrayLike,
-) -> AccelerationBounds:
-    """Del Prete's position and viability acceleration bounds, element-wise (docs/controller.md#del-prete-bounds).
+def del_prete_joint(
+    q: float, dq: float, q_min: float, q_max: float, horizon: float, braking_acceleration: float
+) -> tuple[float, float]:
+    """Del Prete's position and viability acceleration bounds (lb, ub) [rad/s^2] of one joint at angle ``q``
+    [rad] and rate ``dq`` [rad/s] (docs/controller.md#del-prete-bounds).
 
     ``horizon`` is Delta [s]; ``braking_acceleration`` [rad/s^2] is the deceleration assumed in the
     viability condition (pass the already de-rated value, e.g. 0.8 A). TSID's optional velocity and
@@ -55,13 +53,11 @@ def del_prete_bounds(
     position bound ``ub_q3`` (``lb_q3``) is used: it brings the joint back inside within the horizon.
     (TSID uses ``-A`` at the limit and, through the sign of the division, ``m`` beyond it.)
     """
-    q, dq, q_min, q_max, a_brake = (
-        np.asarray(x, dtype=float) for x in (q, dq, q_min, q_max, braking_acceleration)
-    )
-    d = float(horizon)
+    d, a_brake = float(horizon), braking_acceleration
     stop_in_horizon = -dq / d  # m in docs/controller.md#del-prete-bounds
     to_upper = q_max - q
     to_lower = q - q_min
+    dq2 = dq * dq
 
     # Position bounds: q + Delta dq + Delta^2/2 ddq within the limits, unless the joint reverses inside
     # the horizon; then the constant deceleration that stops it exactly at the limit.
@@ -69,48 +65,42 @@ def del_prete_bounds(
     lb_q3 = 2.0 * (-to_lower - d * dq) / d**2
     # At or beyond a limit no deceleration stops the joint at it: demand the return within the horizon
     # (ub_q3 <= m there), not m, which would leave the joint hanging outside as dq decays geometrically.
-    stop_at_upper = np.divide(-(dq**2), 2.0 * to_upper, out=ub_q3.copy(), where=to_upper > 0.0)
-    stop_at_lower = np.divide(dq**2, 2.0 * to_lower, out=lb_q3.copy(), where=to_lower > 0.0)
-    moving_down = dq <= 0.0
-    ub_pos = np.where(
-        moving_down | (ub_q3 > stop_in_horizon), ub_q3, np.minimum(stop_at_upper, stop_in_horizon)
-    )
-    lb_pos = np.where(
-        ~moving_down | (lb_q3 < stop_in_horizon), lb_q3, np.maximum(stop_at_lower, stop_in_horizon)
-    )
+    if dq <= 0.0 or ub_q3 > stop_in_horizon:
+        ub_pos = ub_q3
+    else:
+        ub_pos = min(-dq2 / (2.0 * to_upper) if to_upper > 0.0 else ub_q3, stop_in_horizon)
+    if dq > 0.0 or lb_q3 < stop_in_horizon:
+        lb_pos = lb_q3
+    else:
+        lb_pos = max(dq2 / (2.0 * to_lower) if to_lower > 0.0 else lb_q3, stop_in_horizon)
 
     # Viability: (dq + Delta a)^2 <= 2 A (q_max - q - Delta dq - Delta^2 a / 2), a quadratic in a
     # (and its mirror for the lower limit); a negative discriminant means the state is not viable.
     two_a = 2.0 * d**2
     b1 = 2.0 * d * dq + a_brake * d**2
-    c1 = dq**2 - 2.0 * a_brake * (to_upper - d * dq)
-    disc1 = b1**2 - 2.0 * two_a * c1
-    ub_viab = np.where(disc1 >= 0.0, (-b1 + np.sqrt(np.maximum(disc1, 0.0))) / two_a, stop_in_horizon)
+    c1 = dq2 - 2.0 * a_brake * (to_upper - d * dq)
+    disc1 = b1 * b1 - 2.0 * two_a * c1
+    ub_viab = (-b1 + math.sqrt(disc1)) / two_a if disc1 >= 0.0 else stop_in_horizon
     b2 = 2.0 * d * dq - a_brake * d**2
-    c2 = dq**2 - 2.0 * a_brake * (to_lower + d * dq)
-    disc2 = b2**2 - 2.0 * two_a * c2
-    lb_viab = np.where(disc2 >= 0.0, (-b2 - np.sqrt(np.maximum(disc2, 0.0))) / two_a, stop_in_horizon)
+    c2 = dq2 - 2.0 * a_brake * (to_lower + d * dq)
+    disc2 = b2 * b2 - 2.0 * two_a * c2
+    lb_viab = (-b2 - math.sqrt(disc2)) / two_a if disc2 >= 0.0 else stop_in_horizon
 
-    lb = np.maximum(lb_pos, np.minimum(lb_viab, stop_in_horizon))
-    ub = np.minimum(ub_pos, np.maximum(ub_viab, stop_in_horizon))
-    return lb, ub
+    return max(lb_pos, min(lb_viab, stop_in_horizon)), min(ub_pos, max(ub_viab, stop_in_horizon))
 
 
-def barrier_bounds(
-    q: ArrayLike, dq: ArrayLike, q_min: ArrayLike, q_max: ArrayLike, gain: float
-) -> AccelerationBounds:
-    """Exponential barrier bounds with lambda1 = lambda2 = ``gain`` [1/s], element-wise
+def barrier_joint(q: float, dq: float, q_min: float, q_max: float, gain: float) -> tuple[float, float]:
+    """Exponential barrier bounds (lb, ub) [rad/s^2] of one joint with lambda1 = lambda2 = ``gain`` [1/s]
     (docs/controller.md#exponential-barrier).
 
     Exact in continuous time only: keep ``gain * dt <= 0.1``; its admissible initial set is
     ``dq <= gain (q_max - q)`` and ``dq >= -gain (q - q_min)``.
     """
-    q, dq, q_min, q_max = (np.asarray(x, dtype=float) for x in (q, dq, q_min, q_max))
     damping = 2.0 * gain * dq
     return -(gain**2) * (q - q_min) - damping, gain**2 * (q_max - q) - damping
 
 
-def resolve_conflicts(lb: ArrayLike, ub: ArrayLike) -> AccelerationBounds:
+def midpoint_if_conflict(lb: float, ub: float) -> tuple[float, float]:
     """Where ``lb > ub`` (non-viable state), collapse both bounds to their midpoint.
 
     The midpoint is the acceleration that minimises the larger of the two row violations, treats the
@@ -118,10 +108,34 @@ def resolve_conflicts(lb: ArrayLike, ub: ArrayLike) -> AccelerationBounds:
     bounds meet. ``ub = max(ub, lb)`` would instead always keep the lower row and drop the upper one,
     whichever limit the joint is heading for.
     """
-    lb, ub = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
-    conflict = lb > ub
-    mid = 0.5 * (lb + ub)
-    return np.where(conflict, mid, lb), np.where(conflict, mid, ub)
+    if lb > ub:
+        mid = 0.5 * (lb + ub)
+        return mid, mid
+    return lb, ub
+
+
+def _elementwise(bound: Callable[..., tuple[float, float]], *args: ArrayLike) -> AccelerationBounds:
+    """A per-joint bound applied to broadcast arrays: (lb, ub) arrays."""
+    columns = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in args))
+    pairs = [bound(*row) for row in zip(*(c.tolist() for c in columns))]
+    lb, ub = (np.array(side, dtype=float) for side in zip(*pairs)) if pairs else (np.zeros(0), np.zeros(0))
+    return lb, ub
+
+
+def del_prete_bounds(q: ArrayLike, dq: ArrayLike, q_min: ArrayLike, q_max: ArrayLike, horizon: float,
+                     braking_acceleration: ArrayLike) -> AccelerationBounds:
+    """:func:`del_prete_joint` element-wise over (broadcast) arrays."""
+    return _elementwise(lambda *a: del_prete_joint(*a[:4], horizon, a[4]), q, dq, q_min, q_max, braking_acceleration)
+
+
+def barrier_bounds(q: ArrayLike, dq: ArrayLike, q_min: ArrayLike, q_max: ArrayLike, gain: float) -> AccelerationBounds:
+    """:func:`barrier_joint` element-wise over (broadcast) arrays."""
+    return _elementwise(lambda *a: barrier_joint(*a, gain), q, dq, q_min, q_max)
+
+
+def resolve_conflicts(lb: ArrayLike, ub: ArrayLike) -> AccelerationBounds:
+    """:func:`midpoint_if_conflict` element-wise."""
+    return _elementwise(midpoint_if_conflict, lb, ub)
 
 
 class JointPositionLimit:
@@ -214,28 +228,40 @@ class JointPositionLimit:
         selection[k + np.arange(k), n_base + self.indices] = -1.0
         selection.setflags(write=False)
         self._selection: Matrix = selection
+        self._joints = list(zip(self.indices.tolist(), self.q_min.tolist(), self.q_max.tolist(),
+                                self.viability_acceleration.tolist()))
 
     def bounds(self, q: ArrayLike, dq: ArrayLike) -> AccelerationBounds:
         """(lb, ub) [rad/s^2] on the accelerations of the constrained joints ``indices``.
 
         ``q`` [rad] and ``dq`` [rad/s] are full joint vectors (length n_joints).
         """
+        lb, ub = self._bounds(q, dq)
+        return np.array(lb), np.array(ub)
+
+    def _bounds(self, q: ArrayLike, dq: ArrayLike) -> tuple[list[float], list[float]]:
+        """(lb, ub) of :meth:`bounds` as lists: the tighter of the enabled constructions on each side, conflicts
+        collapsed to their midpoint."""
         q_arr, dq_arr = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
         if q_arr.shape != (self.n_joints,) or dq_arr.shape != (self.n_joints,):
             raise ValueError(
                 f"q and dq must have shape ({self.n_joints},), got {q_arr.shape}, {dq_arr.shape}"
             )
-        q_c, dq_c = q_arr[self.indices], dq_arr[self.indices]
-        candidates: list[AccelerationBounds] = []
-        if self.del_prete:
-            candidates.append(
-                del_prete_bounds(q_c, dq_c, self.q_min, self.q_max, self.horizon, self.viability_acceleration)
-            )
-        if self.barrier_gain is not None:
-            candidates.append(barrier_bounds(q_c, dq_c, self.q_min, self.q_max, self.barrier_gain))
-        lb = np.max([c[0] for c in candidates], axis=0)
-        ub = np.min([c[1] for c in candidates], axis=0)
-        return resolve_conflicts(lb, ub)
+        q_all, dq_all = q_arr.tolist(), dq_arr.tolist()
+        lower, upper = [], []
+        for i, q_min, q_max, braking in self._joints:
+            q_i, dq_i = q_all[i], dq_all[i]
+            if self.del_prete:
+                lb, ub = del_prete_joint(q_i, dq_i, q_min, q_max, self.horizon, braking)
+                if self.barrier_gain is not None:
+                    lb_b, ub_b = barrier_joint(q_i, dq_i, q_min, q_max, self.barrier_gain)
+                    lb, ub = max(lb, lb_b), min(ub, ub_b)
+            else:
+                lb, ub = barrier_joint(q_i, dq_i, q_min, q_max, self.barrier_gain)
+            lb, ub = midpoint_if_conflict(lb, ub)
+            lower.append(lb)
+            upper.append(ub)
+        return lower, upper
 
     def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
         """(G, h) at the state's joint angles and rates (:meth:`rows_at`)."""
@@ -246,5 +272,5 @@ class JointPositionLimit:
 
         G is the same read-only array on every call.
         """
-        lb, ub = self.bounds(q, dq)
-        return self._selection, np.concatenate([ub, -lb])
+        lb, ub = self._bounds(q, dq)
+        return self._selection, np.array(ub + [-x for x in lb])

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from aeroarm.control.limits.wrench import box_rows
-from aeroarm.conventions import JOINTS, Matrix, Vector, selector
+from aeroarm.conventions import JOINTS, Matrix, Vector
 
 if TYPE_CHECKING:
     from aeroarm.control.step_inputs import StepInputs
@@ -22,5 +22,6 @@ class JointTorqueLimit:
     relaxable: bool = False
 
     def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
-        a, b = inputs.force.rows(selector(inputs.force.bias.size, JOINTS))
+        force = inputs.force  # S_M u = M[JOINTS] nu_dot + h[JOINTS] (S_M selects rows)
+        a, b = force.mass[JOINTS], force.bias[JOINTS]
         return box_rows(a, b, -self.torque_max, self.torque_max)

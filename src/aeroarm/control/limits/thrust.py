@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from aeroarm.control.limits.wrench import AffineForce, box_rows
-from aeroarm.conventions import Matrix, Vector
+from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, Matrix, Vector
 from aeroarm.robot.allocation import Allocation
 
 if TYPE_CHECKING:
@@ -17,8 +17,14 @@ if TYPE_CHECKING:
 
 
 def rotor_thrust_map(allocation: Allocation, force: AffineForce) -> Matrix:
-    """Ξ⁻¹ P_B: rotor thrusts F = Ξ⁻¹ P_B u."""
-    return allocation.inverse @ force.thrust_and_torque_map()
+    """Ξ⁻¹ P_B: rotor thrusts F = Ξ⁻¹ P_B u. Built by blocks, [Ξ⁻¹ e1 (R e3)^T, Ξ⁻¹ [e2 e3 e4], 0]: P_B's non-zero
+    entries are R e3 and an identity, so every entry of the product is one product (the same numbers as the
+    matrix product)."""
+    inverse = allocation.inverse
+    thrust_map = np.zeros((inverse.shape[0], force.bias.size))
+    thrust_map[:, BASE_LINEAR] = inverse[:, 0:1] * force.rotation[:, 2]
+    thrust_map[:, BASE_ANGULAR] = inverse[:, 1:4]
+    return thrust_map
 
 
 @dataclass(frozen=True)
@@ -33,7 +39,7 @@ class ThrustLimit:
     def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
         actuators = inputs.actuators
         allocation = actuators.allocation
-        a, b = inputs.force.rows(rotor_thrust_map(allocation, inputs.force))
+        a, b = inputs.force.rows(inputs.thrust_map)
         if inputs.n_redundant:
             a = np.hstack([a, allocation.null_space])
         n = allocation.n_rotors

@@ -3,22 +3,27 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from aeroarm.control.step_inputs import StepInputs
-from aeroarm.control.tasks.rows import RowTask, TaskRows, pd_target
+from aeroarm.control.tasks.rows import SelectorTask, TaskRows, pd_target
 from aeroarm.conventions import BASE_LINEAR, Vector, selector
+
+_ZERO3 = np.zeros(3)
+_ZERO3.setflags(write=False)
 
 
 @dataclass(frozen=True)
-class BasePositionTask(RowTask):
+class BasePositionTask(SelectorTask):
     """Gains kp [1/s^2], kv [1/s] and weight per world axis."""
 
     kp: Vector
     kv: Vector
     weight: Vector
     name: str = "base_position"
+    block: ClassVar[slice] = BASE_LINEAR
 
     def target(self, inputs: StepInputs) -> Vector:
         """pddot*_B [m/s^2], world frame."""
@@ -28,5 +33,5 @@ class BasePositionTask(RowTask):
 
     def rows(self, inputs: StepInputs) -> TaskRows:
         state = inputs.state
-        return TaskRows(self.name, selector(state.nu.size, BASE_LINEAR), np.zeros(3), self.target(inputs),
+        return TaskRows(self.name, selector(state.nu.size, BASE_LINEAR), _ZERO3, self.target(inputs),
                         self.weight, inputs.reference.base_pos - state.position)

@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from aeroarm.control.step_inputs import StepInputs
-from aeroarm.control.tasks.rows import RowTask, TaskRows
+from aeroarm.control.tasks.rows import SelectorTask, TaskRows
 from aeroarm.conventions import JOINTS, Vector, selector
 
 
 @dataclass(frozen=True)
-class PostureTask(RowTask):
+class PostureTask(SelectorTask):
     """Towards the posture ``q_posture`` [rad] with kp [1/s^2], kv [1/s] and one weight for every joint."""
 
     q_posture: Vector
@@ -20,6 +21,7 @@ class PostureTask(RowTask):
     kv: float
     weight: float
     name: str = "posture"
+    block: ClassVar[slice] = JOINTS
 
     def rows(self, inputs: StepInputs) -> TaskRows:
         state = inputs.state

@@ -20,5 +20,11 @@ class RegularisationTask:
     damping: Vector
     name: str = "regularisation"
 
+    def __post_init__(self) -> None:
+        hessian = np.diag(self.weight)
+        hessian.setflags(write=False)
+        object.__setattr__(self, "_hessian", hessian)
+        object.__setattr__(self, "_velocity_gain", self.weight * self.damping)
+
     def objective(self, inputs: StepInputs) -> TaskObjective:
-        return TaskObjective(self.name, np.diag(self.weight), self.weight * self.damping * inputs.state.nu, None)
+        return TaskObjective(self.name, self._hessian, self._velocity_gain * inputs.state.nu, None)

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, ClassVar, Protocol
+
+import numpy as np
 
 from aeroarm.conventions import Matrix, Vector
 
@@ -57,6 +59,24 @@ class RowTask:
 
     def objective(self, inputs: StepInputs) -> TaskObjective:
         return self.rows(inputs).objective()
+
+
+class SelectorTask(RowTask):
+    """A task whose Jacobian selects one block of nu (``block``, rows of the identity) and has no drift
+    coordinates other than its own: its objective is diag(W) on that block and W (drift - target) there, the
+    same numbers :meth:`TaskRows.objective` gives (every sum has one non-zero term), without the products."""
+
+    block: ClassVar[slice]
+
+    def objective(self, inputs: StepInputs) -> TaskObjective:
+        rows = self.rows(inputs)
+        n = rows.jacobian.shape[1]
+        index = np.arange(n)[self.block]
+        hessian = np.zeros((n, n))
+        hessian[index, index] = rows.weight
+        gradient = np.zeros(n)
+        gradient[self.block] = rows.weight * (rows.drift - rows.target)
+        return TaskObjective(self.name, hessian, gradient, rows.error)
 
 
 def pd_target(acc_d: Vector, vel_d: Vector, vel: Vector, pos_d: Vector, pos: Vector, kp: Vector, kv: Vector) -> Vector:

@@ -9,6 +9,7 @@ disturbance (wind, a push) it otherwise cannot reach through the underactuation 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +25,7 @@ def desired_thrust_direction(base_acc_target: Vector, min_norm: float) -> Vector
     """X_t,d = (pddot*_B + g e3)/||.|| (m_B cancels). Raises when ||pddot* + g e3|| < min_norm [m/s^2]:
     the commanded base acceleration is (near) free fall and defines no thrust direction."""
     a = base_acc_target + GRAVITY * E3
-    norm = float(np.linalg.norm(a))
+    norm = math.sqrt(a.dot(a))
     if not norm >= min_norm:
         raise SimulationError(
             f"desired thrust direction undefined: ||pddot* + g e3|| = {norm:.3g} m/s^2 < {min_norm} "
@@ -53,11 +54,14 @@ class ThrustDirectionTask(RowTask):
         direction_d = desired_thrust_direction(target, self.min_norm)
         state = inputs.state
         r = state.rotation
-        omega = state.angular_velocity
         x_t = r @ E3
         jacobian = np.zeros((3, state.nu.size))
-        jacobian[:, BASE_ANGULAR] = -r @ skew(E3)
-        s_w = skew(omega)
-        x_t_dot = r @ s_w @ E3
+        jacobian[:, BASE_ANGULAR] = -r @ _SKEW_E3
+        r_s_w = r @ skew(state.angular_velocity)
+        x_t_dot = r_s_w @ E3
         target = -self.lambda_v * x_t_dot + self.lambda_p * (direction_d - x_t)
-        return TaskRows(self.name, jacobian, r @ s_w @ s_w @ E3, target, self.weight, direction_d - x_t)
+        return TaskRows(self.name, jacobian, r_s_w @ skew(state.angular_velocity) @ E3, target, self.weight,
+                        direction_d - x_t)
+
+
+_SKEW_E3 = skew(E3)

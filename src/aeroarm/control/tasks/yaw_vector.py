@@ -24,7 +24,8 @@ def pulled_target(x: Vector, x_d: Vector) -> Vector:
     """X_psi,d, or X_psi,d rotated about z to ``MAX_PULL_RAD`` from X_psi when the angle between their horizontal
     parts is larger (the signed angle from X_psi to X_psi,d about z, which is minus the yaw error; -pi counts
     as +pi)."""
-    angle = float(np.arctan2(x[0] * x_d[1] - x[1] * x_d[0], x[0] * x_d[0] + x[1] * x_d[1]))
+    (x0, x1, _), (d0, d1, _) = x.tolist(), x_d.tolist()
+    angle = float(np.arctan2(x0 * d1 - x1 * d0, x0 * d0 + x1 * d1))
     if abs(angle) <= MAX_PULL_RAD:
         return x_d
     angle = np.pi if angle == -np.pi else angle
