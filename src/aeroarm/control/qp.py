@@ -9,8 +9,7 @@ from __future__ import annotations
 import functools
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import daqp
 import numpy as np
@@ -22,15 +21,14 @@ INFINITY = 1e30
 ACTIVE_TOLERANCE = 1e-7
 
 
-@dataclass(frozen=True)
-class QPProblem:
+class QPProblem(NamedTuple):
     hessian: Matrix
     gradient: Vector
     eq_matrix: Matrix
     eq_vector: Vector
     ineq_matrix: Matrix
     ineq_vector: Vector
-    ineq_names: tuple[str, ...] = field(default=())
+    ineq_names: tuple[str, ...] = ()
 
     @staticmethod
     def assemble(
@@ -118,8 +116,7 @@ def _columns(a: np.ndarray, n: int) -> np.ndarray:
     return np.concatenate([a, np.zeros((*a.shape[:-1], n - a.shape[-1]))], axis=-1)
 
 
-@dataclass(frozen=True)
-class QPSolution:
+class QPSolution(NamedTuple):
     x: Vector | None
     ok: bool
     status: str

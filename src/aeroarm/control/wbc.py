@@ -13,7 +13,7 @@ safe command (nu_dot_r = 0 without the integral, clipped) is applied.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -32,8 +32,7 @@ from aeroarm.state import RobotState
 FALLBACK_NONE, FALLBACK_RELAXED, FALLBACK_SAFE = 0, 1, 2
 
 
-@dataclass(frozen=True)
-class StepProblem:
+class StepProblem(NamedTuple):
     """One control step's QP with what the command needs: the inputs the tasks and limits saw, and the tasks'
     terms (for their logged errors)."""
 

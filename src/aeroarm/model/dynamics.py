@@ -8,7 +8,7 @@ satisfies M'dot = C' + C'^T. The constant Pinocchio models live in :class:`Contr
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -27,8 +27,7 @@ from aeroarm.state import RobotState
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-@dataclass(frozen=True)
-class ModelTerms:
+class ModelTerms(NamedTuple):
     """Model quantities at one state, in the paper's nu (paper eqs. gauss_dynamics and the task rows).
 
     mass (M), coriolis (C with Mdot = C + C^T), gravity (G): generalised forces [world force; body torque;

@@ -16,7 +16,8 @@ roll and pitch zero), so
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -58,8 +59,7 @@ class YawTrajectory:
         return yaw_vector(*self.evaluate(t))
 
 
-@dataclass(frozen=True)
-class TaskSample:
+class TaskSample(NamedTuple):
     """All desired task values at time ``t`` [s]; shapes ``(3,)``/``()`` for a scalar t, else a leading N."""
 
     t: NDArray[np.float64]
@@ -85,7 +85,7 @@ class TaskSample:
         return TaskSample(*(getattr(self, name)[k] for name in _SAMPLE_FIELDS))
 
 
-_SAMPLE_FIELDS = tuple(f.name for f in fields(TaskSample))
+_SAMPLE_FIELDS = TaskSample._fields
 
 
 @dataclass(frozen=True)

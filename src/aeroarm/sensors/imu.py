@@ -43,6 +43,7 @@ class _Triad:
         self._gain = np.asarray(params.axes_misalignment, dtype=float) / 100.0
         self._bias = np.asarray(params.constant_bias, dtype=float)
         self._range = params.measurement_range
+        self._draw_scale = np.repeat([self._sig_bi, self._sig_w, self._sig_rw], 3)  # per column of the draws
         self._resolution = params.resolution
         n = max(len(params.bias_instability_numerator), len(params.bias_instability_denominator))
         a0 = params.bias_instability_denominator[0]
@@ -71,14 +72,15 @@ class _Triad:
 
     def simulate(self, ideal: Matrix, draws: Matrix) -> Matrix:
         """Readings for ideal sensor-frame inputs ``ideal`` (T, 3), given standard normals ``draws`` (T, 9)."""
+        scaled = draws * self._draw_scale  # bias instability, white noise, random-walk increments
         y = ideal @ self._gain.T + self._bias
-        y = y + self._bias_instability(self._sig_bi * draws[:, 0:3])
-        y = y + self._sig_w * draws[:, 3:6]
-        random_walk = self._rw_state + np.cumsum(self._sig_rw * draws[:, 6:9], axis=0)
+        y = y + self._bias_instability(scaled[:, 0:3])
+        y = y + scaled[:, 3:6]
+        random_walk = self._rw_state + np.cumsum(scaled[:, 6:9], axis=0)
         self._rw_state = random_walk[-1].copy()
         y = y + random_walk
-        if math.isfinite(self._range):
-            y = np.clip(y, -self._range, self._range)  # saturate first (docs/sensing.md#noise-terms) ...
+        if math.isfinite(self._range):  # saturate first (docs/sensing.md#noise-terms) ...
+            y = np.minimum(np.maximum(y, -self._range), self._range)
         return quantize(y, self._resolution)  # ... then quantise
 
 
@@ -96,6 +98,7 @@ class IMU:
         self._accel = _Triad(config.accelerometer, config.rate_hz)
         self._gyro = _Triad(config.gyroscope, config.rate_hz)
         self._mount = np.asarray(config.mount_position, dtype=float)
+        self._mounted_off_centre = bool(np.any(self._mount))
 
     def measure(
         self,
@@ -140,7 +143,7 @@ class IMU:
         n_samples = r.shape[0]
         # Specific force at the base origin, base frame: R^T (pddot + g e3).
         force = np.einsum("tji,tj->ti", r, a + np.array([0.0, 0.0, GRAVITY]))
-        if np.any(self._mount):
+        if self._mounted_off_centre:
             wd = np.zeros_like(w) if angular_accelerations_body is None else np.asarray(
                 angular_accelerations_body, dtype=float
             )

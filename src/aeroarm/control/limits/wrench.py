@@ -3,15 +3,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, E3, Matrix, Vector
 
 
-@dataclass(frozen=True)
-class AffineForce:
+class AffineForce(NamedTuple):
     """u(nu_dot) = mass @ nu_dot + bias, with rotation R (base to world) for the base-force projections."""
 
     mass: Matrix

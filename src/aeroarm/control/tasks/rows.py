@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar, Protocol
+from typing import TYPE_CHECKING, ClassVar, NamedTuple, Protocol
 
 import numpy as np
 
@@ -13,8 +12,7 @@ if TYPE_CHECKING:
     from aeroarm.control.step_inputs import StepInputs
 
 
-@dataclass(frozen=True)
-class TaskRows:
+class TaskRows(NamedTuple):
     """Xddot = jacobian @ nu_dot + drift, target Xddot*, weight diag(W1 block); error = X_d - X (logged as
     ``task_error_NAME``)."""
 
@@ -32,8 +30,7 @@ class TaskRows:
                              self.error)
 
 
-@dataclass(frozen=True)
-class TaskObjective:
+class TaskObjective(NamedTuple):
     """A task's term 1/2 x^T H x + c^T x of the QP objective, and its error (None when it has none to log)."""
 
     name: str

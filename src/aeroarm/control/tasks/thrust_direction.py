@@ -1,6 +1,7 @@
 """Thrust-direction task X_t = R e3 (world) aligned with X_t,d (paper eqs. desired_thrust_dir, thrust_dir_pd).
 
-Xdot_t = R S(omega) e3 = -R S(e3) omega, so J = [0 -R S(e3) 0] and drift R S(omega)^2 e3.
+Xdot_t = R S(omega) e3 = -R S(e3) omega, so J = [0 -R S(e3) 0] and drift R S(omega)^2 e3. (Products with e3 and
+S(e3), which pick columns, are taken as those columns: the same numbers.)
 
 With ``integral_tilt`` the integral's world force (L s)_lin joins the desired base force, X_t,d ∝ pddot* + g e3 +
 (L s)_lin / m (m = M[0, 0], the whole robot's mass): the integral can then tilt the thrust against a horizontal
@@ -17,7 +18,7 @@ import numpy as np
 from aeroarm.control.step_inputs import StepInputs
 from aeroarm.control.tasks.base_position import BasePositionTask
 from aeroarm.control.tasks.rows import RowTask, TaskRows
-from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, E3, GRAVITY, Vector, skew
+from aeroarm.conventions import BASE_LINEAR, E3, GRAVITY, Vector, skew
 from aeroarm.errors import SimulationError
 
 
@@ -54,14 +55,13 @@ class ThrustDirectionTask(RowTask):
         direction_d = desired_thrust_direction(target, self.min_norm)
         state = inputs.state
         r = state.rotation
-        x_t = r @ E3
+        x_t = r[:, 2]  # R e3; the columns below are products with e3 and S(e3) taken exactly
         jacobian = np.zeros((3, state.nu.size))
-        jacobian[:, BASE_ANGULAR] = -r @ _SKEW_E3
-        r_s_w = r @ skew(state.angular_velocity)
-        x_t_dot = r_s_w @ E3
-        target = -self.lambda_v * x_t_dot + self.lambda_p * (direction_d - x_t)
-        return TaskRows(self.name, jacobian, r_s_w @ skew(state.angular_velocity) @ E3, target, self.weight,
-                        direction_d - x_t)
-
-
-_SKEW_E3 = skew(E3)
+        jacobian[:, 3] = -r[:, 1]  # -R S(e3) = [-R e2, R e1, 0]
+        jacobian[:, 4] = r[:, 0]
+        s_w = skew(state.angular_velocity)
+        r_s_w = r @ s_w
+        x_t_dot = r_s_w[:, 2]
+        error = direction_d - x_t
+        target = -self.lambda_v * x_t_dot + self.lambda_p * error
+        return TaskRows(self.name, jacobian, (r_s_w @ s_w)[:, 2], target, self.weight, error)

@@ -15,7 +15,7 @@ import numpy as np
 
 from aeroarm.control.step_inputs import StepInputs
 from aeroarm.control.tasks.rows import RowTask, TaskRows, pd_target
-from aeroarm.conventions import BASE_ANGULAR, E1, Vector, rot_z, skew
+from aeroarm.conventions import BASE_ANGULAR, Vector, rot_z, skew
 
 MAX_PULL_RAD = 0.5 * np.pi
 
@@ -43,7 +43,7 @@ class YawVectorTask(RowTask):
 
     def rows(self, inputs: StepInputs) -> TaskRows:
         state, ref = inputs.state, inputs.reference
-        x = state.rotation.T @ E1
+        x = state.rotation[0]  # R^T e1
         s_x = skew(x)
         omega = state.angular_velocity
         jacobian = np.zeros((3, state.nu.size))
