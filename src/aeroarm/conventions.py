@@ -20,6 +20,8 @@ GRAVITY: float = 9.81
 E1 = np.array([1.0, 0.0, 0.0])
 E2 = np.array([0.0, 1.0, 0.0])
 E3 = np.array([0.0, 0.0, 1.0])
+_I3 = np.eye(3)
+_I3.setflags(write=False)
 
 Vector = NDArray[np.float64]
 Matrix = NDArray[np.float64]
@@ -64,11 +66,11 @@ def vee(s: ArrayLike) -> Vector:
 def so3_exp(w: ArrayLike) -> Matrix:
     """Rodrigues' formula Exp(w) = I + sin|w|/|w| S(w) + (1 - cos|w|)/|w|^2 S(w)^2."""
     w = np.asarray(w, dtype=float)
-    theta = float(np.linalg.norm(w))
+    theta = math.sqrt(w.dot(w))
     s = skew(w)
     if theta < 1e-8:
-        return np.eye(3) + s + 0.5 * s @ s
-    return np.eye(3) + np.sin(theta) / theta * s + (1.0 - np.cos(theta)) / theta**2 * s @ s
+        return _I3 + s + 0.5 * s @ s
+    return _I3 + np.sin(theta) / theta * s + (1.0 - np.cos(theta)) / theta**2 * s @ s
 
 
 def so3_log(r: ArrayLike) -> Vector:

@@ -38,7 +38,7 @@ class IntegralAction:
             self._identity_term = self.identity_gain * np.eye(nu.size)
         gain = coriolis + self.mass_gain * mass + self._identity_term
         force = gain @ s
-        ratio = float(np.max(np.abs(force) / self.force_limit))
+        ratio = float((np.abs(force) / self.force_limit).max())
         self.saturated = ratio > 1.0
         if self.saturated:
             s = s / ratio

@@ -45,8 +45,13 @@ class ModelTerms(NamedTuple):
 
 def pinocchio_configuration(state: RobotState) -> Vector:
     """q_pin = [p_B; quaternion x-y-z-w; q]."""
-    w, x, y, z = matrix_to_quat_wxyz(state.rotation).tolist()
-    return np.concatenate([state.position, (x, y, z, w), state.q])
+    quat = matrix_to_quat_wxyz(state.rotation)
+    q_pin = np.empty(7 + state.q.size)
+    q_pin[0:3] = state.position
+    q_pin[3:6] = quat[1:]
+    q_pin[6] = quat[0]
+    q_pin[7:] = state.q
+    return q_pin
 
 
 class ControllerModel:

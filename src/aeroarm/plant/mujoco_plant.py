@@ -42,11 +42,8 @@ class PlantState:
     robot: RobotState
     ee_position: Vector
     ee_rotation: Matrix
-
-    @property
-    def ee_position_base(self) -> Vector:
-        """p_E^B = R^T (p_E - p_B) [m], base frame."""
-        return self.robot.rotation.T @ (self.ee_position - self.robot.position)
+    ee_position_base: Vector
+    """p_E^B = R^T (p_E - p_B) [m], base frame."""
 
 
 def _fullinertia(tensor: Matrix) -> list[float]:
@@ -252,11 +249,13 @@ class MujocoPlant:
             nu=d.qvel.copy(),
             q=d.qpos[7:].copy(),
         )
+        ee_position = d.site_xpos[self._ee_site].copy()
         return PlantState(
             time=float(d.time),
             robot=robot,
-            ee_position=d.site_xpos[self._ee_site].copy(),
+            ee_position=ee_position,
             ee_rotation=d.site_xmat[self._ee_site].reshape(3, 3).copy(),
+            ee_position_base=robot.rotation.T @ (ee_position - robot.position),
         )
 
     def base_acceleration(self) -> tuple[Vector, Vector]:

@@ -82,10 +82,7 @@ class TaskSample(NamedTuple):
 
     def row(self, k: int) -> TaskSample:
         """Sample ``k`` of a batch (fields with a leading N): the sample of the k-th time."""
-        return TaskSample(*(getattr(self, name)[k] for name in _SAMPLE_FIELDS))
-
-
-_SAMPLE_FIELDS = TaskSample._fields
+        return TaskSample._make([values[k] for values in self])
 
 
 @dataclass(frozen=True)

@@ -76,9 +76,9 @@ def violation_masks(robot: RobotDescription, thrusts: np.ndarray, torques: np.nd
     commanded joint torque or a measured joint angle is beyond its limit by more than VIOLATION_TOLERANCE."""
     airframe, tol = robot.airframe, VIOLATION_TOLERANCE
     return {
-        "thrust": np.any((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol), axis=-1),
-        "joint_torque": np.any(np.abs(torques) > robot.torque_max + tol, axis=-1),
-        "joint_position": np.any((q > robot.q_max + tol) | (q < robot.q_min - tol), axis=-1),
+        "thrust": ((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol)).any(axis=-1),
+        "joint_torque": (np.abs(torques) > robot.torque_max + tol).any(axis=-1),
+        "joint_position": ((q > robot.q_max + tol) | (q < robot.q_min - tol)).any(axis=-1),
     }
 
 

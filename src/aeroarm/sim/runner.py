@@ -234,7 +234,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             if effects is not None:
                 row |= effects.columns()
             log.steps.add(**row)
-            if not (np.all(np.isfinite(command.thrusts)) and np.all(np.isfinite(command.joint_torques))):
+            if not math.isfinite(float(command.thrusts.sum() + command.joint_torques.sum())):
                 log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
                 return
             limits.update(t, command.thrusts, command.joint_torques, truth.robot.q)

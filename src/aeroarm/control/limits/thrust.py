@@ -42,5 +42,4 @@ class ThrustLimit:
         a, b = inputs.force.rows(inputs.thrust_map)
         if inputs.n_redundant:
             a = np.hstack([a, allocation.null_space])
-        n = allocation.n_rotors
-        return box_rows(a, b, np.full(n, actuators.thrust_min), np.full(n, actuators.thrust_max))
+        return box_rows(a, b, actuators.thrust_min, actuators.thrust_max)

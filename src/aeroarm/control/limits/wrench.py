@@ -29,6 +29,6 @@ class AffineForce(NamedTuple):
         return selector @ self.mass, selector @ self.bias
 
 
-def box_rows(a: Matrix, b: Vector, lower: Vector, upper: Vector) -> tuple[Matrix, Vector]:
-    """lower <= A x + b <= upper as G x <= h."""
-    return np.vstack([a, -a]), np.concatenate([upper - b, b - lower])
+def box_rows(a: Matrix, b: Vector, lower: Vector | float, upper: Vector | float) -> tuple[Matrix, Vector]:
+    """lower <= A x + b <= upper as G x <= h (a scalar bound holds for every row)."""
+    return np.concatenate([a, -a]), np.concatenate([upper - b, b - lower])

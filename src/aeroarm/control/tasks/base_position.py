@@ -28,10 +28,14 @@ class BasePositionTask(SelectorTask):
     def target(self, inputs: StepInputs) -> Vector:
         """pddot*_B [m/s^2], world frame."""
         state, ref = inputs.state, inputs.reference
-        return pd_target(ref.base_acc, ref.base_vel, state.linear_velocity, ref.base_pos, state.position,
-                         self.kp, self.kv)
+        return self._target(inputs, ref.base_pos - state.position)
+
+    def _target(self, inputs: StepInputs, error: Vector) -> Vector:
+        ref = inputs.reference
+        return pd_target(ref.base_acc, ref.base_vel, inputs.state.linear_velocity, error, self.kp, self.kv)
 
     def rows(self, inputs: StepInputs) -> TaskRows:
         state = inputs.state
-        return TaskRows(self.name, selector(state.nu.size, BASE_LINEAR), _ZERO3, self.target(inputs),
-                        self.weight, inputs.reference.base_pos - state.position)
+        error = inputs.reference.base_pos - state.position
+        return TaskRows(self.name, selector(state.nu.size, BASE_LINEAR), _ZERO3, self._target(inputs, error),
+                        self.weight, error)

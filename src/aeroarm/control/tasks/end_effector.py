@@ -25,6 +25,6 @@ class EndEffectorTask(RowTask):
         jacobian = np.zeros((3, state.nu.size))
         jacobian[:, JOINTS] = terms.ee_jacobian_base
         velocity = terms.ee_jacobian_base @ state.dq
-        target = pd_target(ref.ee_acc, ref.ee_vel, velocity, ref.ee_pos, terms.ee_position_base, self.kp, self.kv)
-        return TaskRows(self.name, jacobian, terms.ee_drift_base, target, self.weight,
-                        ref.ee_pos - terms.ee_position_base)
+        error = ref.ee_pos - terms.ee_position_base
+        target = pd_target(ref.ee_acc, ref.ee_vel, velocity, error, self.kp, self.kv)
+        return TaskRows(self.name, jacobian, terms.ee_drift_base, target, self.weight, error)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING, ClassVar, NamedTuple, Protocol
 
 import numpy as np
@@ -68,14 +69,22 @@ class SelectorTask(RowTask):
     def objective(self, inputs: StepInputs) -> TaskObjective:
         rows = self.rows(inputs)
         n = rows.jacobian.shape[1]
-        index = np.arange(n)[self.block]
-        hessian = np.zeros((n, n))
-        hessian[index, index] = rows.weight
+        hessian = _diagonal_block(n, self.block.start, self.block.stop, tuple(rows.weight.tolist()))
         gradient = np.zeros(n)
         gradient[self.block] = rows.weight * (rows.drift - rows.target)
         return TaskObjective(self.name, hessian, gradient, rows.error)
 
 
-def pd_target(acc_d: Vector, vel_d: Vector, vel: Vector, pos_d: Vector, pos: Vector, kp: Vector, kv: Vector) -> Vector:
-    """Xddot* = Xddot_d + Kv (Xdot_d - Xdot) + Kp (X_d - X) (paper eq. outer_loop_pd)."""
-    return acc_d + kv * (vel_d - vel) + kp * (pos_d - pos)
+@functools.lru_cache(maxsize=64)
+def _diagonal_block(n: int, start: int, stop: int | None, weight: tuple[float, ...]) -> Matrix:
+    """n x n, diag(weight) on rows and columns start:stop, zero elsewhere (read-only)."""
+    index = np.arange(n)[start:stop]
+    hessian = np.zeros((n, n))
+    hessian[index, index] = weight
+    hessian.setflags(write=False)
+    return hessian
+
+
+def pd_target(acc_d: Vector, vel_d: Vector, vel: Vector, error: Vector, kp: Vector, kv: Vector) -> Vector:
+    """Xddot* = Xddot_d + Kv (Xdot_d - Xdot) + Kp (X_d - X) (paper eq. outer_loop_pd), ``error`` = X_d - X."""
+    return acc_d + kv * (vel_d - vel) + kp * error

@@ -50,5 +50,6 @@ class YawVectorTask(RowTask):
         jacobian[:, BASE_ANGULAR] = s_x
         s_w = skew(omega)
         x_d = pulled_target(x, ref.x_psi)
-        target = pd_target(ref.x_psi_ddot, ref.x_psi_dot, s_x @ omega, x_d, x, self.kp, self.kv)
-        return TaskRows(self.name, jacobian, s_w @ s_w @ x, target, self.weight, x_d - x)
+        error = x_d - x
+        target = pd_target(ref.x_psi_ddot, ref.x_psi_dot, s_x @ omega, error, self.kp, self.kv)
+        return TaskRows(self.name, jacobian, s_w @ s_w @ x, target, self.weight, error)
