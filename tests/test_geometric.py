@@ -140,7 +140,7 @@ def test_clipping_reports_and_bounds_the_applied_command(setup: Setup) -> None:
 
 def test_free_fall_reference_fails_the_step(setup: Setup) -> None:
     state = setup.initial
-    reference = dataclasses.replace(held(state, ControllerModel(setup.truth)), base_acc=-GRAVITY * E3)
+    reference = held(state, ControllerModel(setup.truth))._replace(base_acc=-GRAVITY * E3)
     with pytest.raises(SimulationError, match="free fall defines no attitude"):
         first_command(setup.truth, state, reference)
 

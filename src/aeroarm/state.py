@@ -37,5 +37,6 @@ class RobotState:
         return self.nu[JOINTS]
 
     def is_finite(self) -> bool:
-        """No NaN or infinity anywhere (a sum of finite numbers this large is never formed by a physical state)."""
-        return math.isfinite(float(self.position.sum() + self.rotation.sum() + self.nu.sum() + self.q.sum()))
+        """No NaN or infinity anywhere (the sum of squares of a physical state never overflows)."""
+        r = self.rotation.ravel()
+        return math.isfinite(self.position.dot(self.position) + r.dot(r) + self.nu.dot(self.nu) + self.q.dot(self.q))

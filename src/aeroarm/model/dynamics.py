@@ -99,8 +99,7 @@ class ControllerModel:
     def arm_kinematics(self, q: Vector, dq: Vector) -> tuple[Vector, Matrix, Vector]:
         """p_E^B [m], J_E^B (3 x n) and Jdot_E^B qdot [m/s^2], base frame, from the fixed-base arm model."""
         pin.forwardKinematics(self.arm, self.arm_data, q, dq, self._zero_joints)
-        pin.updateFramePlacement(self.arm, self.arm_data, self.arm_ee_frame)
-        position = self.arm_data.oMf[self.arm_ee_frame].translation.copy()
+        position = pin.updateFramePlacement(self.arm, self.arm_data, self.arm_ee_frame).translation.copy()
         drift = pin.getFrameClassicalAcceleration(self.arm, self.arm_data, self.arm_ee_frame, _LWA).linear.copy()
         pin.computeJointJacobians(self.arm, self.arm_data, q)
         jacobian = pin.getFrameJacobian(self.arm, self.arm_data, self.arm_ee_frame, _LWA)[0:3].reshape(3, self.n_joints)

@@ -76,10 +76,14 @@ def violation_masks(robot: RobotDescription, thrusts: np.ndarray, torques: np.nd
     commanded joint torque or a measured joint angle is beyond its limit by more than VIOLATION_TOLERANCE."""
     airframe, tol = robot.airframe, VIOLATION_TOLERANCE
     return {
-        "thrust": ((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol)).any(axis=-1),
-        "joint_torque": (np.abs(torques) > robot.torque_max + tol).any(axis=-1),
-        "joint_position": ((q > robot.q_max + tol) | (q < robot.q_min - tol)).any(axis=-1),
+        "thrust": _any_along_last((thrusts > airframe.thrust_max + tol) | (thrusts < airframe.thrust_min - tol)),
+        "joint_torque": _any_along_last(np.abs(torques) > robot.torque_max + tol),
+        "joint_position": _any_along_last((q > robot.q_max + tol) | (q < robot.q_min - tol)),
     }
+
+
+def _any_along_last(mask: np.ndarray) -> np.ndarray:
+    return np.logical_or.reduce(mask, axis=-1)
 
 
 class LimitMonitor:

@@ -14,7 +14,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 from scipy.linalg import block_diag, expm, solve_continuous_lyapunov
-from scipy.signal import lfilter
 
 from aeroarm.conventions import E1, E3, Matrix, Vector
 from aeroarm.schema import Real, Vec3
@@ -216,6 +215,8 @@ def _square_root(covariance: Matrix) -> Matrix:
 def _propagate(phi: Matrix, kicks: Matrix) -> Matrix:
     """States (one row each) x_0 = kicks_0, x_k = Φ x_(k−1) + kicks_k for lower-triangular Φ: state by
     state, each a first-order recursion (lfilter) driven by its kick and the earlier states' previous values."""
+    from scipy.signal import lfilter  # here, not at import: scipy.signal costs a run ~0.8 s of start-up
+
     states = np.empty_like(kicks)
     for m in range(phi.shape[0]):
         drive = kicks[m].copy()
