@@ -3,6 +3,8 @@ and the GNSS position-innovation test."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -28,14 +30,18 @@ class SampleGate:
     def accept(self, sample: Vector, accepted: Vector) -> bool:
         """Whether ``sample`` passes, given the last ``accepted`` sample; updates the held state."""
         if (
-            float(np.linalg.norm(sample - accepted)) <= self.bound
-            or (self._rejected is not None and float(np.linalg.norm(sample - self._rejected)) <= self.bound)
+            _norm(sample - accepted) <= self.bound
+            or (self._rejected is not None and _norm(sample - self._rejected) <= self.bound)
             or self._held >= MAX_HELD_SAMPLES
         ):
             self._rejected, self._held = None, 0
             return True
         self._rejected, self._held = sample, self._held + 1
         return False
+
+
+def _norm(v: Vector) -> float:
+    return math.sqrt(v.dot(v))
 
 
 def position_d2(innovation: ArrayLike, sigma_fix: ArrayLike, sigma_filter: float) -> float:

@@ -56,7 +56,7 @@ class _Triad:
 
     def _bias_instability(self, x: Matrix) -> Matrix:
         """MATLAB ``filter(num, den, x, zi)`` along axis 0 (DF-II transposed), keeping the state."""
-        b, a, z = self._b, self._a, self._bi_state
+        b, a, z = self._b.tolist(), self._a.tolist(), self._bi_state
         if z.shape[0] == 0:
             return b[0] * x
         last = z.shape[0] - 1
@@ -76,7 +76,7 @@ class _Triad:
         y = ideal @ self._gain.T + self._bias
         y = y + self._bias_instability(scaled[:, 0:3])
         y = y + scaled[:, 3:6]
-        random_walk = self._rw_state + np.cumsum(scaled[:, 6:9], axis=0)
+        random_walk = self._rw_state + np.add.accumulate(scaled[:, 6:9], axis=0)  # cumulative sum
         self._rw_state = random_walk[-1].copy()
         y = y + random_walk
         if math.isfinite(self._range):  # saturate first (docs/sensing.md#noise-terms) ...
