@@ -217,3 +217,34 @@ def test_a_qp_daqp_cannot_set_up_is_a_failed_solve_not_an_exception() -> None:
     assert not bad.ok and bad.x is None and bad.status.startswith("daqp: ")
     good = solver.solve(QPProblem(np.eye(n), np.ones(n), np.zeros((0, n)), np.zeros(0), *box))
     assert good.ok and np.allclose(good.x, -np.ones(n))
+
+
+def test_shortcut_products_give_the_generic_products_numbers_bit_for_bit(robot, ee_home) -> None:
+    """The step's shortcuts (docs/simulation.md#bench) give exactly the numbers of the products they replace, on
+    random states: a selector task's objective against the weighted least squares of its rows, the thrust map by
+    blocks against Ξ⁻¹ P_B, the thrust-direction and yaw rows against their matrix-product definitions."""
+    from aeroarm.conventions import BASE_ANGULAR, E1, E3, skew
+    from aeroarm.control.limits.thrust import rotor_thrust_map
+    from aeroarm.control.tasks import BasePositionTask, PostureTask, ThrustDirectionTask, YawVectorTask
+
+    rng = np.random.default_rng(12)
+    config = ControllerConfig(posture={"enabled": True})
+    controller = make_controller(config, ControllerModel(robot), DT)
+    for _ in range(50):
+        state = random_flight_state(robot, rng)
+        controller.reset(state)
+        inputs = controller.build_problem(state, random_reference(robot, rng, ee_home).at(0.0)).inputs
+        r, omega = state.rotation, state.angular_velocity
+        for task in controller.tasks:
+            if isinstance(task, (BasePositionTask, PostureTask)):
+                shortcut, generic = task.objective(inputs), task.rows(inputs).objective()
+                assert np.array_equal(shortcut.hessian, generic.hessian) and np.array_equal(shortcut.gradient,
+                                                                                              generic.gradient)
+            if isinstance(task, ThrustDirectionTask):
+                rows = task.rows(inputs)
+                assert np.array_equal(rows.jacobian[:, BASE_ANGULAR], -r @ skew(E3))
+                assert np.array_equal(rows.drift, r @ skew(omega) @ skew(omega) @ E3)
+            if isinstance(task, YawVectorTask):
+                assert np.array_equal(task.rows(inputs).jacobian[:, BASE_ANGULAR], skew(r.T @ E1))
+        generic_map = controller.actuators.allocation.inverse @ inputs.force.thrust_and_torque_map()
+        assert np.array_equal(rotor_thrust_map(controller.actuators.allocation, inputs.force), generic_map)
