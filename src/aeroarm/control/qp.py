@@ -82,6 +82,8 @@ class QPProblem(NamedTuple):
 
 
 def _stacked(parts: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
+    if len(parts) == 1:
+        return parts[0]
     return np.concatenate(parts) if parts else np.zeros(empty)
 
 

@@ -69,7 +69,9 @@ class ControllerModel:
         self.arm_ee_frame = self.arm.getFrameId(description.end_effector)
         self._transform = velocity_transform(np.eye(3), self.n_joints)
         self._transform_rate = velocity_transform_rate(np.eye(3), np.zeros(3), self.n_joints)
-        self._lower = np.tril_indices(self.nv, -1)
+        lower = np.tril_indices(self.nv, -1)  # flat indices of the lower triangle and of its mirror
+        self._lower = np.ravel_multi_index(lower, (self.nv, self.nv))
+        self._mirror = np.ravel_multi_index(lower[::-1], (self.nv, self.nv))
         self._zero_joints = np.zeros(self.n_joints)
 
     def evaluate(self, state: RobotState) -> ModelTerms:
@@ -78,7 +80,8 @@ class ControllerModel:
         t = velocity_transform(state.rotation, self.n_joints, out=self._transform)
         v_pin = t.T @ state.nu
         m_pin = pin.crba(self.model, self.data, q_pin).copy()
-        m_pin[self._lower] = m_pin.T[self._lower]  # CRBA fills the upper triangle only
+        flat = m_pin.ravel()
+        flat[self._lower] = flat[self._mirror]  # CRBA fills the upper triangle only
         c_pin = pin.computeCoriolisMatrix(self.model, self.data, q_pin, v_pin)
         g_pin = pin.computeGeneralizedGravity(self.model, self.data, q_pin)
         tdot = velocity_transform_rate(state.rotation, state.angular_velocity, self.n_joints, out=self._transform_rate)

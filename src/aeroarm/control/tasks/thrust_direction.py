@@ -22,10 +22,13 @@ from aeroarm.conventions import BASE_LINEAR, E3, GRAVITY, Vector, skew
 from aeroarm.errors import SimulationError
 
 
+_GRAVITY_E3 = GRAVITY * E3
+
+
 def desired_thrust_direction(base_acc_target: Vector, min_norm: float) -> Vector:
     """X_t,d = (pddot*_B + g e3)/||.|| (m_B cancels). Raises when ||pddot* + g e3|| < min_norm [m/s^2]:
     the commanded base acceleration is (near) free fall and defines no thrust direction."""
-    a = base_acc_target + GRAVITY * E3
+    a = base_acc_target + _GRAVITY_E3
     norm = math.sqrt(a.dot(a))
     if not norm >= min_norm:
         raise SimulationError(
