@@ -113,6 +113,51 @@ def _bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _campaign(args: argparse.Namespace) -> int:
+    from collections import Counter
+
+    from aeroarm.experiments.campaign import RESULTS, read_results, run_campaign
+    from aeroarm.experiments.campaign_spec import load_campaign
+
+    spec, folder = load_campaign(args.spec)
+    out = _out_path(args.out, Path("campaigns") / spec.name)
+    bar = None if args.quiet or not sys.stderr.isatty() else _campaign_bar()
+    try:
+        with bar if bar is not None else _nothing() as progress:
+            timing = run_campaign(spec, folder, out, workers=args.workers, scheduler=args.scheduler,
+                                  on_row=progress)
+    except (KeyboardInterrupt, interrupts.Terminated) as exc:
+        table = read_results(out)
+        done = 0 if table is None else table.num_rows
+        code = EXIT_INTERRUPTED if isinstance(exc, KeyboardInterrupt) else EXIT_TERMINATED
+        print(f"aeroarm: interrupted; {done} runs are in {out / RESULTS}: the same command resumes", file=sys.stderr)
+        return code
+    statuses = Counter(read_results(out).column("status").to_pylist())
+    if args.json:
+        print(json.dumps({**timing, "statuses": dict(statuses), "results": str(out / RESULTS)}))
+    else:
+        counts = ", ".join(f"{n} {status}" for status, n in sorted(statuses.items()))
+        efficiency = timing["parallel_efficiency"]
+        print(f"{spec.name}: {timing['runs']} runs ({counts}); {timing['ran']} ran now in {timing['wall_time_s']:.1f} s "
+              f"on {timing['workers']} workers" + (f", parallel efficiency {efficiency:.2f}" if efficiency else "")
+              + f"; {out / RESULTS}")
+    return EXIT_OK
+
+
+@contextmanager
+def _nothing() -> Iterator[None]:
+    yield None
+
+
+@contextmanager
+def _campaign_bar() -> Iterator[Callable[[dict, int, int], None]]:
+    from rich.progress import Progress
+
+    with Progress(transient=True) as bar:
+        task = bar.add_task("campaign", total=None)
+        yield lambda row, done, total: bar.update(task, completed=done, total=total)
+
+
 def _compare(args: argparse.Namespace) -> int:
     from aeroarm.experiments.compare import controller_types, run_comparison, scenarios_per_controller, write_report
     from aeroarm.io.run_dir import check_output_directory, staged_directory
@@ -251,6 +296,18 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--repeat", type=_positive_int, default=3,
                        help="closed-loop and replay runs per real-time factor (median; default 3)")
     bench.set_defaults(handler=_bench)
+
+    campaign = commands.add_parser("campaign", help="many runs over sampled parameters, on Dask, rows to Parquet")
+    campaign.add_argument("spec", help="campaign YAML file")
+    campaign.add_argument("--workers", type=_positive_int, default=None,
+                          help="local Dask worker processes (default: one per core)")
+    campaign.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                          help="submit to an existing Dask scheduler (e.g. tcp://host:8786) instead")
+    campaign.add_argument("--out", default=None, metavar="DIR", help="results folder (default campaigns/NAME); "
+                          "the same command on the same folder resumes")
+    campaign.add_argument("--json", action="store_true", help="print the outcome as JSON")
+    campaign.add_argument("--quiet", action="store_true", help="no progress bar")
+    campaign.set_defaults(handler=_campaign)
 
     export = commands.add_parser("export", help="export a run's log for other tools")
     export.add_argument("run", help="run directory (or its log.h5)")

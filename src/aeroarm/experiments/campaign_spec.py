@@ -185,10 +185,16 @@ def campaign_runs(spec: CampaignSpec) -> list[CampaignRun]:
     return runs
 
 
+def base_scenario(spec: CampaignSpec, folder: Path) -> str:
+    """The base scenario as :func:`load_scenario` takes it: a bundled name, or the file resolved against the
+    campaign file's ``folder``."""
+    return spec.base if Path(spec.base).suffix not in (".yaml", ".yml") else str((folder / spec.base).resolve())
+
+
 def run_scenarios(spec: CampaignSpec, folder: Path, runs: list[CampaignRun]) -> list[Scenario]:
     """Every run's scenario, validated before any runs: the first that is not valid raises InputError naming the
     run and the field."""
-    base = spec.base if Path(spec.base).suffix not in (".yaml", ".yml") else str(folder / spec.base)
+    base = base_scenario(spec, folder)
     scenarios = []
     for run in runs:
         try:
