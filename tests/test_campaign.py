@@ -4,6 +4,7 @@ what finished, a run that raises recorded as failed, the same seed giving the sa
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -78,6 +79,10 @@ def test_the_command_runs_refuses_another_specs_folder_and_names_a_bad_field(tmp
     assert main(["campaign", str(path), "--workers", "2", "--out", str(out), "--json", "--quiet"]) == 0
     outcome = json.loads(capsys.readouterr().out)
     assert outcome["runs"] == 2 and outcome["statuses"] == {"ok": 2} and read_results(out).num_rows == 2
+    summary = (out / "summary.md").read_text()
+    links = re.findall(r"\]\((figures/[^)]+)\)", summary)
+    assert links and all((out / link).is_file() for link in links)
+    assert "aeroarm run s1-setpoint --set duration_s=0.5" in summary
     path.write_text(yaml.safe_dump({**SPEC, "grid": {}, "runs": 2, "seed": 6}))
     assert main(["campaign", str(path), "--out", str(out), "--quiet"]) == 2
     assert "another campaign spec" in capsys.readouterr().err

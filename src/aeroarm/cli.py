@@ -117,7 +117,8 @@ def _campaign(args: argparse.Namespace) -> int:
     from collections import Counter
 
     from aeroarm.experiments.campaign import RESULTS, read_results, run_campaign
-    from aeroarm.experiments.campaign_spec import load_campaign
+    from aeroarm.experiments.campaign_spec import base_scenario, campaign_runs, load_campaign
+    from aeroarm.experiments.campaign_summary import write_summary
 
     spec, folder = load_campaign(args.spec)
     out = _out_path(args.out, Path("campaigns") / spec.name)
@@ -132,15 +133,17 @@ def _campaign(args: argparse.Namespace) -> int:
         code = EXIT_INTERRUPTED if isinstance(exc, KeyboardInterrupt) else EXIT_TERMINATED
         print(f"aeroarm: interrupted; {done} runs are in {out / RESULTS}: the same command resumes", file=sys.stderr)
         return code
-    statuses = Counter(read_results(out).column("status").to_pylist())
+    table = read_results(out)
+    summary = write_summary(out, spec, campaign_runs(spec), base_scenario(spec, folder), table, timing)
+    statuses = Counter(table.column("status").to_pylist())
     if args.json:
-        print(json.dumps({**timing, "statuses": dict(statuses), "results": str(out / RESULTS)}))
+        print(json.dumps({**timing, "statuses": dict(statuses), "results": str(out / RESULTS), "summary": str(summary)}))
     else:
         counts = ", ".join(f"{n} {status}" for status, n in sorted(statuses.items()))
         efficiency = timing["parallel_efficiency"]
         print(f"{spec.name}: {timing['runs']} runs ({counts}); {timing['ran']} ran now in {timing['wall_time_s']:.1f} s "
               f"on {timing['workers']} workers" + (f", parallel efficiency {efficiency:.2f}" if efficiency else "")
-              + f"; {out / RESULTS}")
+              + f"; {out / RESULTS}, {summary}")
     return EXIT_OK
 
 
