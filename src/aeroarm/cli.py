@@ -142,7 +142,7 @@ def _campaign(args: argparse.Namespace) -> int:
         counts = ", ".join(f"{n} {status}" for status, n in sorted(statuses.items()))
         efficiency = timing["parallel_efficiency"]
         print(f"{spec.name}: {timing['runs']} runs ({counts}); {timing['ran']} ran now in {timing['wall_time_s']:.1f} s "
-              f"on {timing['workers']} workers" + (f", parallel efficiency {efficiency:.2f}" if efficiency else "")
+              f"on {timing['workers']} worker{'s' if timing['workers'] != 1 else ''}" + (f", parallel efficiency {efficiency:.2f}" if efficiency else "")
               + f"; {out / RESULTS}, {summary}")
     return EXIT_OK
 
