@@ -82,7 +82,14 @@ def test_the_command_runs_refuses_another_specs_folder_and_names_a_bad_field(tmp
     summary = (out / "summary.md").read_text()
     links = re.findall(r"\]\((figures/[^)]+)\)", summary)
     assert links and all((out / link).is_file() for link in links)
-    assert "aeroarm run s1-setpoint --set duration_s=0.5" in summary
+    reruns = re.findall(r"`aeroarm run (\S+/reruns/run-(\d+)\.yaml)`", summary)
+    assert len(reruns) == 2
+    from aeroarm.experiments.campaign_spec import campaign_runs
+    from aeroarm.sim.scenario import load_scenario
+
+    runs = campaign_runs(load_campaign(path)[0])
+    for file, index in reruns:  # each worst run's scenario file is that run's scenario
+        assert load_scenario(file) == load_scenario("s1-setpoint", runs[int(index)].overrides)
     path.write_text(yaml.safe_dump({**SPEC, "grid": {}, "runs": 2, "seed": 6}))
     assert main(["campaign", str(path), "--out", str(out), "--quiet"]) == 2
     assert "another campaign spec" in capsys.readouterr().err
@@ -91,3 +98,31 @@ def test_the_command_runs_refuses_another_specs_folder_and_names_a_bad_field(tmp
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "run 0" in err and "uncertainty.mass" in err
     assert not (tmp_path / "other").exists()
+
+
+def test_rows_with_different_columns_share_one_part_file(tmp_path: Path) -> None:
+    # A failed row (no metrics) first, then full rows: every column of every row is kept.
+    from aeroarm.experiments.campaign import ResultWriter
+
+    writer = ResultWriter(tmp_path)
+    writer.add({"run": 0, "status": "failed", "cause": "boom"})
+    writer.add({"run": 1, "status": "ok", "cause": "", "metric.rmse_base_m_x": 0.5})
+    writer.flush()
+    rows = read_results(tmp_path).to_pylist()
+    assert rows == [{"run": 0, "status": "failed", "cause": "boom", "metric.rmse_base_m_x": None},
+                    {"run": 1, "status": "ok", "cause": "", "metric.rmse_base_m_x": 0.5}]
+
+
+def test_metrics_flatten_to_one_number_per_column() -> None:
+    from aeroarm.experiments.campaign import flat_metrics
+
+    metrics = {"status": "ok", "rmse_base_m": [1.0, 2.0, 3.0], "qp": {"iterations_mean": 1.5, "solver": "daqp"},
+               "extremes": {"joint_torque_abs_max_Nm": [0.1, 0.2]}, "final_base_error_m": float("nan"),
+               "disturbances": [{"index": 0, "type": "wind", "peak_base_error_m": 0.02, "recovered": True}],
+               "warnings": ["w"]}
+    assert flat_metrics(metrics) == {
+        "metric.rmse_base_m_x": 1.0, "metric.rmse_base_m_y": 2.0, "metric.rmse_base_m_z": 3.0,
+        "metric.qp.iterations_mean": 1.5, "metric.extremes.joint_torque_abs_max_Nm_0": 0.1,
+        "metric.extremes.joint_torque_abs_max_Nm_1": 0.2, "metric.final_base_error_m": None,
+        "metric.disturbances.0.index": 0.0, "metric.disturbances.0.peak_base_error_m": 0.02,
+        "metric.disturbances.0.recovered": 1.0}

@@ -80,6 +80,14 @@ def test_every_sampled_scenario_is_validated_and_carries_the_draws(tmp_path: Pat
     ({"parameters": {"uncertainty.mass_scale": {"bernoulli": 1.5}}}, "bernoulli"),
     ({"grid": {"controller.profile": []}}, "grid"),
     ({"runs": 1, "spread": 2}, "spread"),
+    ({"parameters": {"uncertainty.mass_scale": {"uniform": [0.8, 1.2], "size": 0}}}, "size"),
+    ({"parameters": {"disturbances.0.mean": {"horizontal": {"speed": {"uniform": [1.0, 0.0]}}}}},
+     r"horizontal\.speed\.uniform"),
+    ({"parameters": {"disturbances.0.mean": {"horizontal": {"speed": 3.0}}}}, r"horizontal\.speed"),
+    ({"parameters": {"x": {"with_probability": {"p": 1.2, "then": {"bernoulli": 0.5}, "otherwise": 1}}}},
+     r"with_probability\.p"),
+    ({"parameters": {"x": {"with_probability": {"p": 0.2, "then": {"gauss": 1}, "otherwise": 1}}}},
+     r"with_probability\.then"),
 ])
 def test_a_bad_spec_names_its_field(tmp_path: Path, change: dict, named: str) -> None:
     with pytest.raises(InputError, match=named):
@@ -91,3 +99,67 @@ def test_a_distribution_on_a_field_that_does_not_exist_names_it_before_any_run(t
                                                    "parameters": {"uncertainty.mass_scael": {"uniform": [0.8, 1.2]}}}))
     with pytest.raises(InputError, match=r"run 0: .*mass_scael"):
         run_scenarios(spec, folder, campaign_runs(spec))
+
+
+WORLD = {
+    "name": "w",
+    "base": "s2-tracking",
+    "runs": 400,
+    "seed": 1,
+    "overrides": ["duration_s=2", "disturbances=[{type: wind, mean: [0, 0, 0]}, "
+                  "{type: rotor_fault, rotor: 1, efficiency: 1.0, t_start: 1.0}]"],
+    "parameters": {
+        "uncertainty.com_offsets.link2": {"uniform": [-0.01, 0.01], "size": 3},
+        "disturbances.0.mean": {"horizontal": {"speed": {"uniform": [0.0, 6.0]}}},
+        "disturbances.1.efficiency": {"with_probability": {"p": 0.3, "then": {"uniform": [0.75, 1.0]},
+                                                           "otherwise": 1.0}},
+    },
+}
+
+
+def test_vector_horizontal_and_mixture_draws_follow_their_definitions(tmp_path: Path) -> None:
+    spec, folder = load_campaign(_write(tmp_path, WORLD))
+    runs = campaign_runs(spec)
+    offsets = np.array([r.parameters["uncertainty.com_offsets.link2"] for r in runs])
+    assert offsets.shape == (400, 3) and np.abs(offsets).max() <= 0.01
+    assert np.abs(np.corrcoef(offsets.T) - np.eye(3)).max() < 0.15  # independent axes (sd of r 0.05)
+    wind = np.array([r.parameters["disturbances.0.mean"] for r in runs])
+    speed = np.hypot(wind[:, 0], wind[:, 1])
+    assert np.all(wind[:, 2] == 0.0) and speed.max() <= 6.0 and abs(speed.mean() - 3.0) < 0.3  # sd 0.087
+    direction = np.arctan2(wind[:, 1], wind[:, 0])
+    assert abs(np.mean(np.cos(direction))) < 0.15 and abs(np.mean(np.sin(direction))) < 0.15  # uniform: sd 0.035
+    columns = [r.columns for r in runs]
+    assert np.allclose([c["disturbances.0.mean.speed"] for c in columns], speed)
+    assert np.allclose(np.radians([c["disturbances.0.mean.direction_deg"] for c in columns]) % (2 * np.pi),
+                       direction % (2 * np.pi))
+    assert [c["uncertainty.com_offsets.link2_y"] for c in columns] == list(offsets[:, 1])
+    efficiency = np.array([r.parameters["disturbances.1.efficiency"] for r in runs])
+    applied = np.array([c["disturbances.1.efficiency.applied"] for c in columns])
+    assert np.all(efficiency[~applied] == 1.0) and np.all((efficiency[applied] >= 0.75) & (efficiency[applied] < 1.0))
+    assert abs(applied.mean() - 0.3) < 0.07  # sd of the share 0.023
+    scenarios = run_scenarios(spec, folder, runs[:3])
+    for run, scenario in zip(runs, scenarios):
+        assert list(scenario.disturbances[0].mean) == run.parameters["disturbances.0.mean"]
+        assert list(scenario.uncertainty.com_offsets["link2"]) == run.parameters["uncertainty.com_offsets.link2"]
+
+
+def test_paired_runs_meet_the_same_draws_at_every_grid_point(tmp_path: Path) -> None:
+    spec, _ = load_campaign(_write(tmp_path, {**SPEC, "runs": 5, "paired": True}))
+    runs = campaign_runs(spec)
+    assert [(r.parameters, r.seed) for r in runs[:5]] == [(r.parameters, r.seed) for r in runs[5:]]
+    independent = campaign_runs(load_campaign(_write(tmp_path, {**SPEC, "runs": 5}))[0])
+    assert [r.parameters for r in independent[:5]] != [r.parameters for r in independent[5:]]
+
+
+def test_the_bundled_robustness_campaign_loads_by_name_and_every_run_is_a_valid_scenario() -> None:
+    spec, folder = load_campaign("robustness")
+    runs = campaign_runs(spec)
+    assert spec.runs == 200 and spec.paired and len(runs) == 400
+    assert {r.grid["controller.profile"] for r in runs} == {"tuned", "paper"}
+    applied = np.mean([r.columns["disturbances.2.efficiency.applied"] for r in runs[:200]])
+    assert 0.2 < applied < 0.4
+    for run, scenario in zip(runs[::50], run_scenarios(spec, folder, runs[::50])):
+        wind, payload, fault = scenario.disturbances
+        assert 0.0 <= np.hypot(*wind.mean[:2]) <= 6.0 and wind.turbulence is not None
+        assert 0.0 < payload.mass <= 0.15 and 1 <= fault.rotor <= 4 and 0.75 <= fault.efficiency <= 1.0
+        assert scenario.controller.profile == run.grid["controller.profile"]

@@ -9,6 +9,7 @@ import argparse
 import json
 import signal
 import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -122,11 +123,15 @@ def _campaign(args: argparse.Namespace) -> int:
 
     spec, folder = load_campaign(args.spec)
     out = _out_path(args.out, Path("campaigns") / spec.name)
-    bar = None if args.quiet or not sys.stderr.isatty() else _campaign_bar()
+    progress = _nothing() if args.quiet else _campaign_bar(spec.name) if sys.stderr.isatty() else \
+        _campaign_lines(spec.name)
+    if not args.quiet:
+        print(f"{spec.name}: checking the scenarios of its {len(campaign_runs(spec))} runs before any starts",
+              file=sys.stderr)
     try:
-        with bar if bar is not None else _nothing() as progress:
+        with progress as on_row:
             timing = run_campaign(spec, folder, out, workers=args.workers, scheduler=args.scheduler,
-                                  on_row=progress)
+                                  on_row=on_row)
     except (KeyboardInterrupt, interrupts.Terminated) as exc:
         table = read_results(out)
         done = 0 if table is None else table.num_rows
@@ -153,12 +158,35 @@ def _nothing() -> Iterator[None]:
 
 
 @contextmanager
-def _campaign_bar() -> Iterator[Callable[[dict, int, int], None]]:
+def _campaign_bar(name: str) -> Iterator[Callable[[dict, int, int], None]]:
+    """A progress bar (runs done, not ok so far, time left) on a terminal."""
     from rich.progress import Progress
 
+    not_ok = 0
     with Progress(transient=True) as bar:
-        task = bar.add_task("campaign", total=None)
-        yield lambda row, done, total: bar.update(task, completed=done, total=total)
+        task = bar.add_task(name, total=None)
+
+        def update(row: dict, done: int, total: int) -> None:
+            nonlocal not_ok
+            not_ok += row["status"] != "ok"
+            bar.update(task, completed=done, total=total, description=f"{name} ({not_ok} not ok)")
+
+        yield update
+
+
+@contextmanager
+def _campaign_lines(name: str) -> Iterator[Callable[[dict, int, int], None]]:
+    """Progress as a line per tenth of the runs, where stderr is not a terminal (a log file)."""
+    not_ok, start = 0, time.monotonic()
+
+    def update(row: dict, done: int, total: int) -> None:
+        nonlocal not_ok
+        not_ok += row["status"] != "ok"
+        if done == total or (10 * done) // total != (10 * (done - 1)) // total:
+            print(f"{name}: {done}/{total} runs done, {not_ok} not ok, {time.monotonic() - start:.0f} s",
+                  file=sys.stderr, flush=True)
+
+    yield update
 
 
 def _compare(args: argparse.Namespace) -> int:

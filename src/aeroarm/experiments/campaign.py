@@ -59,9 +59,8 @@ def execute_run(base: str, run: CampaignRun) -> dict[str, Any]:
 
 
 def _run_columns(run: CampaignRun) -> dict[str, Any]:
-    """What identifies a run in its row: index, scenario seed, and its grid and drawn values as ``param.FIELD``."""
-    return {"run": run.index, "seed": run.seed,
-            **{f"param.{field}": value for field, value in {**run.grid, **run.parameters}.items()}}
+    """What identifies a run in its row: index, scenario seed, and its grid and drawn values as ``param.COLUMN``."""
+    return {"run": run.index, "seed": run.seed, **{f"param.{key}": value for key, value in run.columns.items()}}
 
 
 def flat_metrics(metrics: Mapping[str, Any], prefix: str = "metric.") -> dict[str, float | None]:
@@ -74,6 +73,9 @@ def flat_metrics(metrics: Mapping[str, Any], prefix: str = "metric.") -> dict[st
         name = f"{prefix}{key}"
         if isinstance(value, Mapping):
             out.update(flat_metrics(value, f"{name}."))
+        elif isinstance(value, list) and all(isinstance(v, Mapping) for v in value):  # per disturbance entry
+            for k, entry in enumerate(value):
+                out.update(flat_metrics(entry, f"{name}.{k}."))
         elif isinstance(value, list):
             labels = ("x", "y", "z") if len(value) == 3 and key.startswith("rmse") else range(len(value))
             out.update({f"{name}_{label}": _number(v) for label, v in zip(labels, value)})
@@ -126,7 +128,8 @@ class ResultWriter:
         self._last = time.monotonic()
         if not self._pending:
             return
-        table = pa.Table.from_pylist(self._pending)
+        columns = dict.fromkeys(key for row in self._pending for key in row)  # every row's, in order
+        table = pa.Table.from_pydict({key: [row.get(key) for row in self._pending] for key in columns})
         final = self.folder / f"part-{self._parts:05d}-{uuid.uuid4().hex[:8]}.parquet"
         staging = final.with_suffix(".tmp")
         pq.write_table(table, staging)
@@ -214,7 +217,7 @@ class _client:
     def __init__(self, client: type, cluster: type, workers: int | None, scheduler: str | None) -> None:
         self._make = lambda: client(scheduler) if scheduler is not None else client(cluster(
             n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-            dashboard_address=None, silence_logs=logging.ERROR))
+            dashboard_address=":0", silence_logs=logging.ERROR))
 
     def __enter__(self) -> Any:
         self.client = self._make()

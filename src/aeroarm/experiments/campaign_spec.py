@@ -10,7 +10,10 @@ With ``seeds: campaign`` (the default) each run's scenario seed is drawn the sam
 base scenario's.
 
 Distributions: ``{uniform: [low, high]}``, ``{normal: {mean: m, std: s}}``, ``{log_uniform: [low, high]}``
-(low > 0), ``{choice: [a, b, ...]}``, ``{bernoulli: p}`` (true with probability p).
+(low > 0), each with an optional ``size: K`` for a vector of K independent draws; ``{choice: [a, b, ...]}``,
+``{bernoulli: p}`` (true with probability p); ``{horizontal: {speed: DIST, direction_deg: [low, high]}}`` (a
+horizontal vector, e.g. a mean wind from a random direction); ``{with_probability: {p: P, then: DIST,
+otherwise: VALUE}}`` (e.g. a rotor efficiency loss in a share of the runs).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import itertools
 import json
 import math
 import zlib
+from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal, NamedTuple, Union
 
@@ -41,14 +45,48 @@ def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
     return bounds
 
 
-class Uniform(BaseModel):
+def value_columns(name: str, value: Any) -> dict[str, Any]:
+    """A parameter's value as results columns: a number or text as itself, a list of three numbers (a vector) as
+    ``NAME_x/_y/_z``, another list by index ``NAME.K``."""
+    if isinstance(value, (list, tuple)):
+        labels = [f"_{axis}" for axis in "xyz"] if len(value) == 3 else [f".{k}" for k in range(len(value))]
+        return {f"{name}{label}": v for label, v in zip(labels, value)}
+    return {name: value}
+
+
+class _Drawn(BaseModel):
+    """A distribution: ``draw`` gives a value for the scenario field, ``sample`` the value and its columns."""
+
     model_config = _STRICT
+
+    def draw(self, rng: np.random.Generator) -> Any:
+        raise NotImplementedError
+
+    def sample(self, name: str, rng: np.random.Generator) -> tuple[Any, dict[str, Any]]:
+        value = self.draw(rng)
+        return value, value_columns(name, value)
+
+
+class _Sized(_Drawn):
+    """A real distribution; ``size: K`` draws a list of K independent values (a vector field)."""
+
+    size: Count | None = Field(None, ge=1)
+
+    def draw(self, rng: np.random.Generator) -> float | list[float]:
+        values = self.values(rng, 1 if self.size is None else self.size)
+        return float(values[0]) if self.size is None else [float(v) for v in values]
+
+    def values(self, rng: np.random.Generator, size: int) -> np.ndarray:
+        raise NotImplementedError
+
+
+class Uniform(_Sized):
     uniform: tuple[Real, Real]
 
     _check = field_validator("uniform")(_ordered)
 
-    def draw(self, rng: np.random.Generator) -> float:
-        return float(rng.uniform(*self.uniform))
+    def values(self, rng: np.random.Generator, size: int) -> np.ndarray:
+        return rng.uniform(*self.uniform, size=size)
 
 
 class NormalParameters(BaseModel):
@@ -57,50 +95,101 @@ class NormalParameters(BaseModel):
     std: Real = Field(gt=0.0)
 
 
-class Normal(BaseModel):
-    model_config = _STRICT
+class Normal(_Sized):
     normal: NormalParameters
 
-    def draw(self, rng: np.random.Generator) -> float:
-        return float(rng.normal(self.normal.mean, self.normal.std))
+    def values(self, rng: np.random.Generator, size: int) -> np.ndarray:
+        return rng.normal(self.normal.mean, self.normal.std, size=size)
 
 
-class LogUniform(BaseModel):
-    model_config = _STRICT
+class LogUniform(_Sized):
     log_uniform: tuple[Annotated[Real, Field(gt=0.0)], Annotated[Real, Field(gt=0.0)]]
 
     _check = field_validator("log_uniform")(_ordered)
 
-    def draw(self, rng: np.random.Generator) -> float:
+    def values(self, rng: np.random.Generator, size: int) -> np.ndarray:
         low, high = self.log_uniform
-        return float(math.exp(rng.uniform(math.log(low), math.log(high))))
+        return np.exp(rng.uniform(math.log(low), math.log(high), size=size))
 
 
-class Choice(BaseModel):
-    model_config = _STRICT
+class Choice(_Drawn):
     choice: list[Any] = Field(min_length=1)
 
     def draw(self, rng: np.random.Generator) -> Any:
         return self.choice[int(rng.integers(len(self.choice)))]
 
 
-class Bernoulli(BaseModel):
-    model_config = _STRICT
+class Bernoulli(_Drawn):
     bernoulli: Real = Field(ge=0.0, le=1.0)
 
     def draw(self, rng: np.random.Generator) -> bool:
         return bool(rng.random() < self.bernoulli)
 
 
-DISTRIBUTIONS: dict[str, type[BaseModel]] = {"uniform": Uniform, "normal": Normal, "log_uniform": LogUniform,
-                                             "choice": Choice, "bernoulli": Bernoulli}
+class HorizontalParameters(BaseModel):
+    model_config = _STRICT
+    speed: Distribution
+    """The vector's length (m/s for a wind)."""
+    direction_deg: tuple[Real, Real] = (0.0, 360.0)
+    """Uniform range of its direction [deg], counter-clockwise from east (ENU x)."""
+
+    _check = field_validator("direction_deg")(_ordered)
+
+
+class Horizontal(_Drawn):
+    """A horizontal vector [s cos θ, s sin θ, 0] (world ENU): s from ``speed``, θ uniform in ``direction_deg``; its
+    columns are ``NAME.speed`` and ``NAME.direction_deg``."""
+
+    horizontal: HorizontalParameters
+
+    def sample(self, name: str, rng: np.random.Generator) -> tuple[list[float], dict[str, Any]]:
+        speed = float(self.horizontal.speed.draw(rng))
+        direction = float(rng.uniform(*self.horizontal.direction_deg))
+        value = [speed * math.cos(math.radians(direction)), speed * math.sin(math.radians(direction)), 0.0]
+        return value, {f"{name}.speed": speed, f"{name}.direction_deg": direction}
+
+    def draw(self, rng: np.random.Generator) -> list[float]:
+        return self.sample("", rng)[0]
+
+
+class MixtureParameters(BaseModel):
+    model_config = _STRICT
+    p: Real = Field(ge=0.0, le=1.0)
+    then: Distribution
+    otherwise: Any
+    """The value with probability 1 - p (a scenario value, not drawn)."""
+
+
+class WithProbability(_Drawn):
+    """With probability ``p`` a draw of ``then``, else the fixed ``otherwise``; the column ``NAME.applied`` says
+    which (the draw of ``then`` is made either way, so ``p`` changes no other draw)."""
+
+    with_probability: MixtureParameters
+
+    def sample(self, name: str, rng: np.random.Generator) -> tuple[Any, dict[str, Any]]:
+        mixture = self.with_probability
+        applied = bool(rng.random() < mixture.p)
+        drawn, columns = mixture.then.sample(name, rng)
+        if not applied:
+            drawn = mixture.otherwise
+            columns = dict.fromkeys(columns) | value_columns(name, drawn)
+        return drawn, {**columns, f"{name}.applied": applied}
+
+    def draw(self, rng: np.random.Generator) -> Any:
+        return self.sample("", rng)[0]
+
+
+DISTRIBUTIONS: dict[str, type[_Drawn]] = {"uniform": Uniform, "normal": Normal, "log_uniform": LogUniform,
+                                          "choice": Choice, "bernoulli": Bernoulli, "horizontal": Horizontal,
+                                          "with_probability": WithProbability}
 
 
 def _kind(value: Any) -> str | None:
-    """A distribution's kind (the one key of its mapping) as the branch tag ``type=KIND``, which error messages
+    """A distribution's kind (its key other than ``size``) as the branch tag ``type=KIND``, which error messages
     leave out of the field's name."""
     if isinstance(value, dict):
-        kind = next(iter(value)) if len(value) == 1 else None
+        keys = [key for key in value if key != "size"]
+        kind = keys[0] if len(keys) == 1 else None
     else:
         kind = next((kind for kind, model in DISTRIBUTIONS.items() if isinstance(value, model)), None)
     return f"type={kind}" if kind in DISTRIBUTIONS else None
@@ -111,6 +200,8 @@ Distribution = Annotated[
     Discriminator(_kind, custom_error_type="distribution",
                   custom_error_message=f"expected one key of {', '.join(DISTRIBUTIONS)}"),
 ]
+for _model in (HorizontalParameters, MixtureParameters, Horizontal, WithProbability):
+    _model.model_rebuild()
 
 
 class CampaignSpec(BaseModel):
@@ -125,6 +216,9 @@ class CampaignSpec(BaseModel):
     """Draws per grid point."""
     seed: Count = Field(default=0, ge=0)
     seeds: Literal["campaign", "base"] = "campaign"
+    paired: bool = False
+    """The same draws and seeds at every grid point: the grid's values meet the same conditions (a paired
+    comparison) instead of independent ones."""
     grid: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
     parameters: dict[str, Distribution] = {}
 
@@ -145,15 +239,25 @@ class CampaignRun(NamedTuple):
     parameters: dict[str, Any]
     seed: int | None
     overrides: list[str]
+    columns: dict[str, Any]
+    """The grid and drawn values as results columns (vectors by component, derived quantities such as a
+    horizontal vector's speed and direction)."""
 
 
-def load_campaign(path: str | Path) -> tuple[CampaignSpec, Path]:
-    """The spec in ``path`` and the file's folder (for a base scenario given as a relative path)."""
-    path = Path(path)
+BUNDLED = tuple(sorted(p.name.removesuffix(".yaml") for p in resources.files("aeroarm").joinpath("campaigns").iterdir()
+                      if p.name.endswith(".yaml")))
+"""The campaigns shipped with aeroarm, by name (``aeroarm campaign robustness``)."""
+
+
+def load_campaign(name_or_path: str | Path) -> tuple[CampaignSpec, Path]:
+    """The spec of a bundled campaign name or a file, and the file's folder (for a base scenario given as a
+    relative path)."""
+    path = (Path(str(resources.files("aeroarm") / "campaigns" / f"{name_or_path}.yaml")) if name_or_path in BUNDLED
+            else Path(name_or_path))
     try:
         raw = yaml.safe_load(path.read_text())
     except FileNotFoundError:
-        raise InputError(f"{path}: no such campaign file") from None
+        raise InputError(f"{path}: no such campaign file (bundled: {', '.join(BUNDLED)})") from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise InputError(f"{path}: not a readable YAML file ({type(exc).__name__})") from None
     try:
@@ -176,12 +280,16 @@ def campaign_runs(spec: CampaignSpec) -> list[CampaignRun]:
     runs = []
     for index in range(len(points) * spec.runs):
         at, draw = divmod(index, spec.runs)
-        point = points[at]
-        drawn = {name: dist.draw(_draw_rng(spec.seed, at, draw, name)) for name, dist in spec.parameters.items()}
-        seed = int(_draw_rng(spec.seed, at, draw, "seed").integers(SEED_BOUND)) if spec.seeds == "campaign" else None
+        point, key = points[at], 0 if spec.paired else at
+        samples = {name: dist.sample(name, _draw_rng(spec.seed, key, draw, name))
+                   for name, dist in spec.parameters.items()}
+        drawn = {name: value for name, (value, _) in samples.items()}
+        columns = {key: v for name, value in point.items() for key, v in value_columns(name, value).items()}
+        columns |= {key: v for _, cols in samples.values() for key, v in cols.items()}
+        seed = int(_draw_rng(spec.seed, key, draw, "seed").integers(SEED_BOUND)) if spec.seeds == "campaign" else None
         settings = {**point, **drawn, **({} if seed is None else {"seed": seed})}
         overrides = [*spec.overrides, *(f"{field}={json.dumps(value)}" for field, value in settings.items())]
-        runs.append(CampaignRun(index, point, drawn, seed, overrides))
+        runs.append(CampaignRun(index, point, drawn, seed, overrides, columns))
     return runs
 
 

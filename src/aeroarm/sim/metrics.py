@@ -23,7 +23,8 @@ from aeroarm.sim.recording import RunLog
 from aeroarm.sim.scenario import Scenario
 
 MEASURED_KEYS = ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "final_ee_error_m",
-                 "final_yaw_error_rad", "qp", "violations", "clipped_steps", "time_at_limit_s", "extremes",
+                 "final_yaw_error_rad", "peak_base_error_m", "peak_ee_error_m", "peak_yaw_error_rad", "qp", "violations",
+                 "clipped_steps", "time_at_limit_s", "extremes",
                  "wall_time_s", "real_time_factor", "control_step_us")
 """Keys that are null in the metrics of a run that stopped before its first logged control step."""
 
@@ -100,6 +101,7 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     yaw = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
     del rotation
     yaw_error = wrap_angle(a["ref_yaw"] - yaw)
+    errors = (np.linalg.norm(base_error, axis=1), np.linalg.norm(ee_error, axis=1), np.abs(yaw_error))
     thrusts, torques, q = a["thrusts"], a["joint_torques"], a["q"]
     step_us = np.asarray(log.control_step_us)
     simulated = float(a["time"][-1])
@@ -112,6 +114,9 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
         "final_base_error_m": float(np.linalg.norm(base_error[-1])),
         "final_ee_error_m": float(np.linalg.norm(ee_error[-1])),
         "final_yaw_error_rad": float(abs(yaw_error[-1])),
+        "peak_base_error_m": float(errors[0].max()),
+        "peak_ee_error_m": float(errors[1].max()),
+        "peak_yaw_error_rad": float(errors[2].max()),
         "qp": qp_metrics(a, getattr(controller, "solver", "")) if "qp_iterations" in a else None,
         "violations": {limit: int(np.sum(mask)) for limit, mask in violation_masks(robot, thrusts, torques, q).items()},
         "clipped_steps": {group: int(np.sum(a[f"clipped_{group}"])) if f"clipped_{group}" in a else None
@@ -133,7 +138,6 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     }
     if "est_position" in a:
         metrics["estimation"] = estimation_metrics(a)
-    errors = (np.linalg.norm(base_error, axis=1), np.linalg.norm(ee_error, axis=1), np.abs(yaw_error))
     if scenario.disturbances:
         metrics["disturbances"] = disturbance_metrics(scenario, a["time"], errors[0], errors[1],
                                                       finished=log.status == "ok")
