@@ -256,7 +256,8 @@ def test_a_known_payload_joins_the_controller_model_and_leaves_it_at_release(kin
 
 
 def test_the_geometric_mixer_keeps_yaw_after_a_known_rotor_loss() -> None:
-    """The lost rotor's least-norm command (~1e-15 N below the range) must not make the yaw-last mixer drop yaw."""
+    """The lost rotor's least-norm command (within ~1e-15 N of the range's bound, on either side depending on the
+    machine's rounding) must not make the yaw-last mixer drop yaw."""
     scenario = load_scenario("s1-setpoint", ["robot=hexarotor", "controller.type=geometric"])
     setup = build(scenario)
     controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)
@@ -264,7 +265,7 @@ def test_the_geometric_mixer_keeps_yaw_after_a_known_rotor_loss() -> None:
     controller.inform(Conditions(np.array([0.0, 1.0, 1.0, 1.0, 1.0, 1.0])))
     command = controller.step(setup.initial, setup.reference.at(0.0))
     assert command.diagnostics["yaw_torque_scale"] == 1.0
-    assert command.thrusts[0] == setup.truth.airframe.thrust_min
+    assert abs(command.thrusts[0] - setup.truth.airframe.thrust_min) <= 1e-9  # its least-norm command, to rounding
 
 
 def test_a_window_that_outlasts_the_run_is_measured_from_its_start() -> None:
