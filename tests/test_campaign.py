@@ -57,6 +57,8 @@ def test_an_interrupted_campaign_resumes_and_reruns_nothing(tmp_path: Path) -> N
     assert again["before"] == first.num_rows and again["ran"] == 6 - first.num_rows
     resumed = read_results(tmp_path / "cut")
     assert resumed.num_rows == 6 and _comparable(resumed) == expected
+    timings = [json.loads(line) for line in (tmp_path / "cut" / "timings.jsonl").read_text().splitlines()]
+    assert [t["ran"] for t in timings] == [first.num_rows, 6 - first.num_rows]  # each invocation's own runs
 
 
 def test_a_run_that_raises_is_a_failed_row_with_its_error(tmp_path: Path) -> None:
@@ -80,8 +82,12 @@ def test_the_command_runs_refuses_another_specs_folder_and_names_a_bad_field(tmp
     outcome = json.loads(capsys.readouterr().out)
     assert outcome["runs"] == 2 and outcome["statuses"] == {"ok": 2} and read_results(out).num_rows == 2
     summary = (out / "summary.md").read_text()
+    assert "runs in" in summary and "parallel efficiency" in summary
     links = re.findall(r"\]\((figures/[^)]+)\)", summary)
     assert links and all((out / link).is_file() for link in links)
+    from test_report import assert_links_resolve
+
+    assert assert_links_resolve(out) == 1  # report.html shows the summary and its figures
     reruns = re.findall(r"`aeroarm run (\S+/reruns/run-(\d+)\.yaml)`", summary)
     assert len(reruns) == 2
     from aeroarm.experiments.campaign_spec import campaign_runs

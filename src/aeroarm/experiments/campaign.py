@@ -10,6 +10,7 @@ status ``failed`` and its error. The same command on the same ``DIR`` resumes: r
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 import os
@@ -34,6 +35,8 @@ WALL_CLOCK_COLUMNS = ("wall_time_s", "metric.wall_time_s", "metric.real_time_fac
                       "metric.control_step_us.p99", "metric.qp.solve_time_us_median")
 """Columns that depend on the machine, not on the campaign (left out when two campaigns are compared)."""
 FLUSH_EVERY_S = 1.0
+TIMINGS = "timings.jsonl"
+"""One line per invocation that ran runs: its timing (what the summary reports)."""
 
 
 def execute_run(base: str, run: CampaignRun) -> dict[str, Any]:
@@ -155,7 +158,8 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
                  scheduler: str | None = None, on_row: Callable[[dict[str, Any], int, int], None] | None = None,
                  ) -> dict[str, Any]:
     """Run every run of ``spec`` that has no row in ``out`` yet; ``on_row(row, done, total)`` after each. Returns
-    the campaign's timing: runs done now and before, wall time, workers, serial-equivalent time."""
+    the campaign's timing: runs done now and before, wall time, workers, serial-equivalent time (also appended
+    to ``out/timings.jsonl`` when runs ran)."""
     from distributed import Client, LocalCluster, as_completed
 
     base, runs = prepare(spec, folder)
@@ -164,27 +168,32 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
     done_before = set(existing.column("run").to_pylist()) if existing is not None else set()
     pending = [run for run in runs if run.index not in done_before]
     writer = ResultWriter(out)
-    serial = 0.0
+    serial, ran = 0.0, 0
     with _client(Client, LocalCluster, workers, scheduler) as client:
         n_workers = len(client.scheduler_info()["workers"])
         start = time.perf_counter()  # the campaign's wall time, from the moment its workers are there
         futures = {client.submit(execute_run, base, run, key=f"aeroarm-{spec.name}-{run.index}-{uuid.uuid4().hex[:8]}",
                                  pure=False): run for run in pending}
         try:
-            for count, future in enumerate(as_completed(list(futures)), start=1):
+            for future in as_completed(list(futures)):
                 row = _row_of(future, futures[future])
                 serial += row["wall_time_s"]
+                ran += 1
                 writer.add(row)
                 if on_row is not None:
-                    on_row(row, len(done_before) + count, len(runs))
-        finally:
+                    on_row(row, len(done_before) + ran, len(runs))
+        finally:  # interrupted or not: the rows so far, and the timing of the runs they hold
             writer.flush()
             for future in futures:
                 future.cancel()
-    wall = time.perf_counter() - start
-    return {"runs": len(runs), "ran": len(pending), "before": len(done_before), "wall_time_s": wall,
-            "workers": n_workers, "serial_time_s": serial,
-            "parallel_efficiency": serial / (n_workers * wall) if pending and wall > 0 else None}
+            wall = time.perf_counter() - start
+            timing = {"runs": len(runs), "ran": ran, "before": len(done_before), "wall_time_s": wall,
+                      "workers": n_workers, "serial_time_s": serial,
+                      "parallel_efficiency": serial / (n_workers * wall) if ran and wall > 0 else None}
+            if ran:
+                with (out / TIMINGS).open("a") as file:
+                    file.write(json.dumps(timing) + "\n")
+    return timing
 
 
 def _claim(out: Path, spec: CampaignSpec) -> None:

@@ -9,6 +9,7 @@ reruns it alone.
 
 from __future__ import annotations
 
+import json
 import math
 import shlex
 from collections import Counter
@@ -22,8 +23,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pyarrow as pa  # noqa: E402
 
+from aeroarm.experiments.campaign import TIMINGS  # noqa: E402
 from aeroarm.experiments.campaign_spec import CampaignRun, CampaignSpec  # noqa: E402
 from aeroarm.io.figures import STYLE  # noqa: E402
+from aeroarm.io.report import write_markdown_report  # noqa: E402
 
 ERRORS = {
     "base RMSE [mm]": ("metric.rmse_base_m", 1e3),
@@ -118,9 +121,12 @@ def _percent(count: int, total: int) -> str:
 
 
 def write_summary(out: Path, spec: CampaignSpec, runs: list[CampaignRun], base: str, table: pa.Table,
-                  timing: dict[str, Any] | None) -> Path:
-    """Write ``out/summary.md`` and ``out/figures/*.png``; return the summary's path."""
+                  ) -> Path:
+    """Write ``out/summary.md``, ``out/figures/*.png`` and the page ``out/report.html``; return the summary's
+    path."""
     figures = out / "figures"
+    for stale in [*figures.glob("*.png"), *(out / RERUNS).glob("run-*.yaml")]:  # an earlier summary's
+        stale.unlink()
     figures.mkdir(parents=True, exist_ok=True)
     status = table.column("status").to_pylist()
     failed = np.array([s != "ok" for s in status])
@@ -130,8 +136,9 @@ def write_summary(out: Path, spec: CampaignSpec, runs: list[CampaignRun], base: 
     lines = [f"# Campaign `{spec.name}`", "", f"{table.num_rows} of {len(runs)} runs of `{spec.base}` (campaign seed "
              f"{spec.seed}{', the same draws at every grid point' if spec.paired and spec.grid else ''}); "
              f"{int((~failed).sum())} ok ({100 * (~failed).mean():.1f} %).", ""]
-    if timing is not None and timing.get("parallel_efficiency") is not None:
-        lines += [f"This invocation ran {timing['ran']} runs in {timing['wall_time_s']:.1f} s on {timing['workers']} "
+    timings = [json.loads(line) for line in (out / TIMINGS).read_text().splitlines()] if (out / TIMINGS).is_file() else []
+    for timing in timings:  # every invocation that ran runs (a resumed campaign has several)
+        lines += [f"An invocation ran {timing['ran']} runs in {timing['wall_time_s']:.1f} s on {timing['workers']} "
                   f"worker processes: serial-equivalent {timing['serial_time_s']:.1f} s (the sum of the runs' wall "
                   f"times), parallel efficiency {timing['parallel_efficiency']:.2f} (serial-equivalent / (workers × "
                   "wall time)).", ""]
@@ -172,16 +179,21 @@ def write_summary(out: Path, spec: CampaignSpec, runs: list[CampaignRun], base: 
     lines += _worst_runs(out, table, runs, base, status, failed, errors[WORST], groups)
     path = out / "summary.md"
     path.write_text("\n".join(lines) + "\n")
+    write_markdown_report(out, path, f"aeroarm campaign {spec.name}")
     return path
 
 
 def _status_table(table: pa.Table, status: list[str], groups: dict[str, np.ndarray]) -> list[str]:
-    """Runs per status and group, then the runs that raised and those that broke a commanded limit."""
+    """Runs per status and group, then the ok runs with warnings (an error or saturation above its warning level),
+    the runs that raised and those that broke a commanded limit."""
     names = list(groups)
     lines = ["| status | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     counts = {name: Counter(s for s, inside in zip(status, groups[name]) if inside) for name in names}
     for s in sorted(set(status)):
         lines.append(f"| {s} | " + " | ".join(_percent(counts[n][s], int(groups[n].sum())) for n in names) + " |")
+    warned = np.array([s == "ok" and (w or 0) > 0 for s, w in zip(status, table.column("warnings").to_pylist())])
+    lines.append("| of which ok with warnings | " + " | ".join(str(int((warned & groups[n]).sum())) for n in names)
+                 + " |")
     raised = np.array([bool(e) for e in table.column("error").to_pylist()])
     present = [c for c in VIOLATIONS if c in table.column_names]
     violating = np.nansum([_floats(table.column(c).to_pylist()) for c in present], axis=0) > 0 if present else \
