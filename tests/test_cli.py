@@ -164,9 +164,10 @@ def test_run_writes_outputs_and_json(tmp_path: Path) -> None:
                 "extremes", "wall_time_s", "real_time_factor", "control_step_us"):
         assert key in metrics
     assert sorted(p.name for p in out.iterdir()) == [".aeroarm.json", "config.yaml", "figures", "log.h5",
-                                                      "metrics.json"]
+                                                      "metrics.json", "report.html"]
     manifest = json.loads((out / ".aeroarm.json").read_text())
-    assert manifest["kind"] == "run" and manifest["entries"] == ["config.yaml", "figures", "log.h5", "metrics.json"]
+    assert manifest["kind"] == "run" and manifest["entries"] == ["config.yaml", "figures", "log.h5", "metrics.json",
+                                                                  "report.html"]
     assert manifest["files"] == sorted(str(p.relative_to(out)) for p in out.rglob("*")
                                        if p.is_file() and p.name != ".aeroarm.json")
     figures = sorted(p.name for p in (out / "figures").iterdir())

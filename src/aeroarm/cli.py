@@ -7,10 +7,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import signal
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
+from typing import Any
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -40,8 +43,17 @@ def _model_check(args: argparse.Namespace) -> int:
     return EXIT_OK if report.ok else EXIT_FAILED
 
 
-def _run(args: argparse.Namespace) -> int:
+def _video_backend(args: argparse.Namespace) -> None:
+    """With --video, the offscreen GL backend chosen before anything imports MuJoCo (which fixes it then), and
+    checked to work before any run starts."""
+    if args.video:
+        from aeroarm.viz.backend import choose_backend
 
+        choose_backend()
+
+
+def _run(args: argparse.Namespace) -> int:
+    _video_backend(args)
     from aeroarm.experiments.run_dir import simulate_into
     from aeroarm.io.run_dir import check_output_directory, staged_directory
     from aeroarm.sim.runner import build
@@ -55,6 +67,13 @@ def _run(args: argparse.Namespace) -> int:
     setup = build(scenario)  # pre-flight: the robot, the reference and hover feasibility, before anything is written
     with staged_directory(out, "run") as staging, _progress(scenario.duration_s, quiet=args.quiet) as progress:
         metrics = simulate_into(staging, scenario, setup, progress)
+        if args.video:
+            from aeroarm.io.report import write_run_report
+
+            video = _write_video([staging], staging / "video.mp4", args)
+            write_run_report(staging)
+    if args.video:
+        print(f"{scenario.name}: {video.frames} frames rendered in {video.seconds:.1f} s", file=sys.stderr)
     if args.json:
         print(json.dumps(metrics))
     else:
@@ -74,8 +93,9 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
+    _video_backend(args)
     from aeroarm.io.run_dir import check_output_directory, staged_directory
-    from aeroarm.experiments.reproduce import EXPERIMENTS, run_all, write_report
+    from aeroarm.experiments.reproduce import EXPERIMENTS, comparisons, run_all, write_report
 
     out = check_output_directory(_out_path(args.out, None), "reproduce")
 
@@ -85,6 +105,10 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     with staged_directory(out, "reproduce") as staging:
         metrics = run_all(staging, EXPERIMENTS, list(args.set or []), workers=args.workers, done=done)
+        if args.video:  # one clip per comparison, its runs side by side
+            for stem, _, runs in comparisons(EXPERIMENTS):
+                _write_video([staging / "runs" / key for key in runs.values()], staging / "videos" / f"{stem}.mp4",
+                             args)
         write_report(staging, EXPERIMENTS, metrics)
         table = (staging / "table.md").read_text()
     failed = {k: m["cause"] for k, m in metrics.items() if m["status"] != "ok"}
@@ -139,7 +163,7 @@ def _campaign(args: argparse.Namespace) -> int:
         print(f"aeroarm: interrupted; {done} runs are in {out / RESULTS}: the same command resumes", file=sys.stderr)
         return code
     table = read_results(out)
-    summary = write_summary(out, spec, campaign_runs(spec), base_scenario(spec, folder), table, timing)
+    summary = write_summary(out, spec, campaign_runs(spec), base_scenario(spec, folder), table)
     statuses = Counter(table.column("status").to_pylist())
     if args.json:
         print(json.dumps({**timing, "statuses": dict(statuses), "results": str(out / RESULTS), "summary": str(summary)}))
@@ -190,6 +214,7 @@ def _campaign_lines(name: str) -> Iterator[Callable[[dict, int, int], None]]:
 
 
 def _compare(args: argparse.Namespace) -> int:
+    _video_backend(args)
     from aeroarm.experiments.compare import controller_types, run_comparison, scenarios_per_controller, write_report
     from aeroarm.io.run_dir import check_output_directory, staged_directory
     from aeroarm.sim.scenario import disturbance_windows
@@ -208,6 +233,8 @@ def _compare(args: argparse.Namespace) -> int:
 
     with staged_directory(out, "compare") as staging:
         metrics, robot = run_comparison(staging, scenarios, workers=args.workers, done=done)
+        if args.video:  # the controllers side by side
+            _write_video([staging / "runs" / kind for kind in metrics], staging / "video.mp4", args)
         write_report(staging, name, metrics, robot, disturbance_windows(first))
         table = (staging / "table.md").read_text()
     if args.json:
@@ -221,14 +248,62 @@ def _compare(args: argparse.Namespace) -> int:
     return EXIT_FAILED if failed else EXIT_OK
 
 
+def _render(args: argparse.Namespace) -> int:
+    from aeroarm.io.log import run_log
+    from aeroarm.io.run_dir import register_file
+
+    log = run_log(args.run)
+    out = Path(args.out) if args.out else log.parent / "video.mp4"
+    if out.suffix.lower() != ".mp4":
+        raise InputError(f"--out {args.out}: expected a .mp4 file")
+    if out.is_dir():
+        raise InputError(f"--out {args.out}: is a folder; give a .mp4 file")
+    video = _write_video([log.parent], out, args)
+    register_file(out)
+    if out.resolve() == (log.parent / "video.mp4").resolve() and (log.parent / "metrics.json").is_file():
+        from aeroarm.io.report import REPORT, write_run_report
+
+        write_run_report(log.parent)  # the run's page shows its video
+        register_file(log.parent / REPORT)
+    print(f"wrote {out}: {video.frames} frames at {video.fps:g} fps, {video.size[0]}x{video.size[1]}, "
+          f"rendered in {video.seconds:.1f} s")
+    return EXIT_OK
+
+
+def _write_video(folders: Sequence[Path], out: Path, args: argparse.Namespace) -> Any:
+    """Render the runs in ``folders`` side by side to ``out`` with the command's video options and a progress bar."""
+    from aeroarm.viz.backend import choose_backend
+
+    choose_backend()
+    from aeroarm.viz.replay import load_replay
+    from aeroarm.viz.video import frame_times, render_video
+
+    replays = [load_replay(folder) for folder in folders]
+    frames = frame_times(max(float(r.times[-1] - r.times[0]) for r in replays), args.fps, args.speed).size
+    with _progress(frames, quiet=args.quiet, what="rendering") as progress:
+        return render_video(replays, out, args.fps, args.size, args.camera, args.speed,
+                            None if progress is None else lambda done, total: progress(done))
+
+
+def _view(args: argparse.Namespace) -> int:
+    from aeroarm.io.log import run_log
+
+    log = run_log(args.run)
+    if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY") and sys.platform.startswith("linux"):
+        print(f"aeroarm: view needs a display (none here); render a video instead: aeroarm render {args.run}",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    from aeroarm.viz.viewer import view
+
+    view(log.parent)
+    return EXIT_OK
+
+
 def _export(args: argparse.Namespace) -> int:
-    from aeroarm.io.log import export_csv
+    from aeroarm.io.log import export_csv, run_log
     from aeroarm.io.run_dir import check_output_directory, staged_directory
 
-    run_dir = Path(args.run)
-    log_path = run_dir / "log.h5" if run_dir.is_dir() else run_dir
-    if not log_path.is_file():
-        raise InputError(f"{args.run}: no log.h5 here (expected a run directory or a log file)")
+    log_path = run_log(args.run)
     out = check_output_directory(_out_path(args.out, log_path.parent / "csv"), "export")
     with staged_directory(out, "export") as staging:
         written = export_csv(log_path, staging)
@@ -237,15 +312,16 @@ def _export(args: argparse.Namespace) -> int:
 
 
 @contextmanager
-def _progress(duration: float, quiet: bool) -> Iterator[Callable[[float], None] | None]:
-    """A rich progress bar on a terminal (None when quiet or not a terminal), stopped however the run ends."""
+def _progress(total: float, quiet: bool, what: str = "simulating") -> Iterator[Callable[[float], None] | None]:
+    """A rich progress bar up to ``total`` (simulated seconds, frames) on a terminal (None when quiet or not a
+    terminal), stopped however the command ends."""
     if quiet or not sys.stderr.isatty():
         yield None
         return
     from rich.progress import Progress
 
     with Progress(transient=True) as bar:
-        task = bar.add_task("simulating", total=duration)
+        task = bar.add_task(what, total=total)
         yield lambda t: bar.update(task, completed=t)
 
 
@@ -268,6 +344,34 @@ def _positive_int(text: str) -> int:
     if not text.isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
     return int(text)
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _frame_size(text: str) -> tuple[int, int]:
+    width, _, height = text.lower().partition("x")
+    if not (width.isdigit() and height.isdigit() and 64 <= int(width) <= 3840 and 64 <= int(height) <= 2160
+            and int(width) % 2 == 0 and int(height) % 2 == 0):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, even, from 64x64 to 3840x2160, got {text!r}")
+    return int(width), int(height)
+
+
+def _video_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options every command that renders a video takes."""
+    parser.add_argument("--fps", type=_positive_float, default=30.0, help="frames per second of video (default 30)")
+    parser.add_argument("--size", type=_frame_size, default=(640, 480), metavar="WxH",
+                        help="size of a run's picture in pixels (default 640x480; runs side by side add up)")
+    parser.add_argument("--camera", choices=("follow", "fixed", "end-effector"), default="follow",
+                        help="follow the base (default), frame the whole run, or look at the end effector")
+    parser.add_argument("--speed", type=_positive_float, default=1.0, help="simulated seconds per video second")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -297,6 +401,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="run directory (default runs/NAME)")
     run.add_argument("--json", action="store_true", help="print metrics JSON as the last line of stdout")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--video", action="store_true", help="also render RUN/video.mp4 (see aeroarm render)")
+    _video_arguments(run)
     run.set_defaults(handler=_run)
 
     reproduce = commands.add_parser("reproduce", help="the paper's experiments, a table beside its numbers, figures")
@@ -306,6 +412,9 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--json", action="store_true", help="print all metrics as JSON on the last line")
     reproduce.add_argument("--workers", type=_positive_int, default=2, help="parallel simulations (default 2)")
     reproduce.add_argument("--quiet", action="store_true", help="no per-run progress lines")
+    reproduce.add_argument("--video", action="store_true", help="also render one clip per comparison, runs side by "
+                           "side, into DIR/videos/")
+    _video_arguments(reproduce)
     reproduce.set_defaults(handler=_reproduce)
 
     compare = commands.add_parser("compare", help="one scenario run by several controllers: a table and overlays")
@@ -319,6 +428,8 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--json", action="store_true", help="print all metrics as JSON on the last line")
     compare.add_argument("--workers", type=_positive_int, default=2, help="parallel simulations (default 2)")
     compare.add_argument("--quiet", action="store_true", help="no per-run progress lines")
+    compare.add_argument("--video", action="store_true", help="also render DIR/video.mp4, the controllers side by side")
+    _video_arguments(compare)
     compare.set_defaults(handler=_compare)
 
     bench = commands.add_parser("bench", help="where a control step and a closed-loop run spend their time")
@@ -339,6 +450,17 @@ def build_parser() -> argparse.ArgumentParser:
     campaign.add_argument("--json", action="store_true", help="print the outcome as JSON")
     campaign.add_argument("--quiet", action="store_true", help="no progress bar")
     campaign.set_defaults(handler=_campaign)
+
+    render = commands.add_parser("render", help="an MP4 of a run, replayed from its log")
+    render.add_argument("run", help="run directory (or its log.h5)")
+    render.add_argument("--out", default=None, help="the video file (default RUN/video.mp4)")
+    render.add_argument("--quiet", action="store_true", help="no progress bar")
+    _video_arguments(render)
+    render.set_defaults(handler=_render)
+
+    view = commands.add_parser("view", help="replay a run in MuJoCo's interactive viewer (needs a display)")
+    view.add_argument("run", help="run directory (or its log.h5)")
+    view.set_defaults(handler=_view)
 
     export = commands.add_parser("export", help="export a run's log for other tools")
     export.add_argument("run", help="run directory (or its log.h5)")

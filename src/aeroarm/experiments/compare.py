@@ -16,6 +16,7 @@ from aeroarm.control.factory import CONFIGS, CONTROLLER_TYPES
 from aeroarm.errors import InputError
 from aeroarm.experiments.parallel import Job, run_jobs
 from aeroarm.io.figures import Window, write_comparison
+from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
 from aeroarm.robot.description import RobotDescription
 from aeroarm.sim.runner import build
@@ -135,4 +136,4 @@ def write_report(out: Path, scenario: str, metrics: dict[str, dict], robot: Robo
         "",
     ]
     (out / "table.md").write_text("\n".join(text))
-    return [out / "table.md", *figures]
+    return [out / "table.md", *figures, write_table_report(out, f"aeroarm compare {scenario}")]

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from aeroarm.errors import InputError
 from aeroarm.io.figures import write_comparison
+from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
 from aeroarm.experiments.parallel import Job, run_jobs
 from aeroarm.sim.runner import build
@@ -115,20 +116,29 @@ def estimation_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, 
     return "\n".join(lines) + "\n"
 
 
-def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
-    """``out/table.md`` and the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png``."""
-    figures = []
+def comparisons(experiments: tuple[Experiment, ...]) -> list[tuple[str, str, dict[str, str]]]:
+    """The runs shown together (overlay figures, side-by-side videos): (file stem, title, {label: experiment key});
+    with and without the integral per scenario and profile, or the profiles side by side when a scenario runs
+    one integral setting."""
+    shown = []
     for scenario in dict.fromkeys(e.scenario for e in experiments):
         group = [e for e in experiments if e.scenario == scenario]
-        if len({e.integral for e in group}) > 1:  # with vs without the integral, per profile
+        if len({e.integral for e in group}) > 1:
             for profile in dict.fromkeys(e.profile for e in group):
-                runs = {f"integral {'on' if e.integral else 'off'}": Columns(out / "runs" / e.key / "log.h5")
-                        for e in group if e.profile == profile}
-                figures += write_comparison(out / "figures", f"{scenario}-{profile}", f"{scenario}, {profile} gains",
-                                            runs)
-        else:  # one integral setting: the profiles side by side
-            runs = {f"{e.profile} gains": Columns(out / "runs" / e.key / "log.h5") for e in group}
-            figures += write_comparison(out / "figures", scenario, scenario, runs)
+                shown.append((f"{scenario}-{profile}", f"{scenario}, {profile} gains",
+                              {f"integral {'on' if e.integral else 'off'}": e.key for e in group if e.profile == profile}))
+        else:
+            shown.append((scenario, scenario, {f"{e.profile} gains": e.key for e in group}))
+    return shown
+
+
+def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
+    """``out/table.md``, the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png`` and the
+    page ``out/report.html``."""
+    figures = []
+    for stem, title, runs in comparisons(experiments):
+        figures += write_comparison(out / "figures", stem, title,
+                                    {label: Columns(out / "runs" / key / "log.h5") for label, key in runs.items()})
     seeds = sorted({m["seed"] for m in metrics.values()})
     text = [
         "# aeroarm reproduce: the paper's Section 4 experiments",
@@ -146,4 +156,4 @@ def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[s
         "",
     ]
     (out / "table.md").write_text("\n".join(text))
-    return [out / "table.md", *figures]
+    return [out / "table.md", *figures, write_table_report(out, "aeroarm reproduce")]

@@ -207,6 +207,19 @@ def open_log(path: Path) -> Iterator[h5py.File]:
         yield f
 
 
+def run_log(run: str | Path) -> Path:
+    """The log of the run folder ``run`` (or ``run`` itself, a log file), checked to be a readable aeroarm log; an
+    :class:`InputError` in one line otherwise."""
+    path = Path(run)
+    log = path / "log.h5" if path.is_dir() else path
+    if not path.exists():
+        raise InputError(f"{run}: no such run folder")
+    if not log.is_file():
+        raise InputError(f"{run}: not an aeroarm run folder (no log.h5)")
+    with open_log(log):
+        return log
+
+
 def read_log(path: Path, names: Iterable[str] | None = None, attrs: bool = False) -> dict[str, Any]:
     """Columns of a log file (all when ``names`` is None; text as ``str`` objects), and its attributes under
     ``"attrs"`` if asked; an :class:`InputError` when ``path`` is not a readable aeroarm log."""

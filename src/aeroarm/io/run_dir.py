@@ -141,6 +141,25 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
             _remove_empty(made)
 
 
+def register_file(path: Path) -> None:
+    """List ``path`` (a file just written, e.g. a run's video) in the manifest of the aeroarm output it sits in,
+    if any, so that the output stays replaceable; the manifest is rewritten by a rename."""
+    path = path.resolve()
+    folder = next((p for p in path.parents if _manifest(p) is not None), None)
+    if folder is None:
+        return
+    manifest = _manifest(folder)
+    relative = path.relative_to(folder).as_posix()
+    if not isinstance(manifest.get("files"), list) or relative in manifest["files"]:
+        return
+    manifest["files"] = sorted([*manifest["files"], relative])
+    top = relative.split("/")[0]
+    manifest["entries"] = sorted({*manifest["entries"], top})
+    staging = folder / f"{MANIFEST}.new"
+    staging.write_text(json.dumps(manifest))
+    os.replace(staging, folder / MANIFEST)
+
+
 def _remove_empty(folders: list[Path]) -> None:
     """Remove the folders (deepest first) that are still empty."""
     for folder in folders:

@@ -161,15 +161,20 @@ def error_warning(what: str, time: np.ndarray, error: np.ndarray, threshold: flo
             f"for {dt * int(above.sum()):.2f} s in all, first at t = {time[stretches[0][0]]:.2f} s)")
 
 
-def rotor_at_bound(thrusts: np.ndarray, thrust_min: float, thrust_max: float,
-                   efficiencies: np.ndarray | None = None) -> np.ndarray:
-    """Per control step (rows of ``thrusts`` [N]): whether some rotor's commanded thrust is at a bound (within
-    AT_BOUND_TOLERANCE_N). A lost rotor (``efficiencies`` 0 at that step) does not count: its command moves
-    nothing."""
+def rotors_at_bound(thrusts: np.ndarray, thrust_min: float, thrust_max: float,
+                    efficiencies: np.ndarray | None = None) -> np.ndarray:
+    """Per rotor (entries of ``thrusts`` [N]): whether its commanded thrust is at a bound (within
+    AT_BOUND_TOLERANCE_N). A lost rotor (``efficiencies`` 0) does not count: its command moves nothing."""
     at = (thrusts >= thrust_max - AT_BOUND_TOLERANCE_N) | (thrusts <= thrust_min + AT_BOUND_TOLERANCE_N)
     if efficiencies is not None:
         at &= efficiencies > 0.0
-    return np.any(at, axis=-1)
+    return at
+
+
+def rotor_at_bound(thrusts: np.ndarray, thrust_min: float, thrust_max: float,
+                   efficiencies: np.ndarray | None = None) -> np.ndarray:
+    """Per control step (rows of ``thrusts`` [N]): whether some working rotor's commanded thrust is at a bound."""
+    return np.any(rotors_at_bound(thrusts, thrust_min, thrust_max, efficiencies), axis=-1)
 
 
 def saturation_warning(time: np.ndarray, thrusts: np.ndarray, thrust_min: float, thrust_max: float,
