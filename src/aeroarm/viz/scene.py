@@ -52,9 +52,9 @@ def visual_model(robot: RobotDescription, payload: bool) -> mujoco.MjModel:
     texture = spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                                builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, rgb1=[0.82, 0.84, 0.86],
                                rgb2=[0.74, 0.76, 0.79], width=512, height=512)
-    floor = spec.add_material(name="floor", texrepeat=[8, 8], reflectance=0.0)
+    floor = spec.add_material(name="floor", texrepeat=[2, 2], reflectance=0.0)
     floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = texture.name
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20.0, 20.0, 0.1], material="floor",
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05], material="floor",
                             contype=0, conaffinity=0)
     spec.worldbody.add_light(pos=[0.0, 0.0, 6.0], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
                              castshadow=1, diffuse=[0.7, 0.7, 0.7], ambient=[0.35, 0.35, 0.35])
