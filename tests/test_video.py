@@ -69,14 +69,14 @@ def test_the_robot_moves_in_the_picture_where_the_logged_base_moves(rendered) ->
     _, frames = _frames(video)
     replay = load_replay(run)
     steps = [replay.sample(float(t)) for t in frame_times(float(replay.times[-1]), FPS, 1.0)]
-    pose = camera_pose("fixed", replay.frame(steps[0], 200.0), replay.extent())
+    pose = camera_pose("fixed", replay.frame(steps[0]), replay.extent())
     # MuJoCo's free camera looks along (cos el cos az, cos el sin az, sin el) from lookat - distance * that.
     az, el = math.radians(pose.azimuth), math.radians(pose.elevation)
     forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
     right = np.cross(forward, [0.0, 0.0, 1.0])
     right /= np.linalg.norm(right)
     eye = pose.lookat - pose.distance * forward
-    fovy = math.radians(visual_model(replay.robot, payload=False).vis.global_.fovy)
+    fovy = math.radians(visual_model(replay.robot).vis.global_.fovy)
     focal = 0.5 * HEIGHT / math.tan(0.5 * fovy)
     up = np.cross(right, forward)
     base = replay.columns["base_position"][steps]

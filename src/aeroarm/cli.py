@@ -13,12 +13,15 @@ import signal
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from aeroarm import interrupts
 from aeroarm.errors import InputError, SimulationError
+
+if TYPE_CHECKING:
+    from aeroarm.viz.video import VideoInfo
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
@@ -270,7 +273,7 @@ def _render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _write_video(folders: Sequence[Path], out: Path, args: argparse.Namespace) -> Any:
+def _write_video(folders: Sequence[Path], out: Path, args: argparse.Namespace) -> VideoInfo:
     """Render the runs in ``folders`` side by side to ``out`` with the command's video options and a progress bar."""
     from aeroarm.viz.backend import choose_backend
 

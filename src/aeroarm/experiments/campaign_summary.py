@@ -192,15 +192,13 @@ def _status_table(table: pa.Table, status: list[str], groups: dict[str, np.ndarr
     for s in sorted(set(status)):
         lines.append(f"| {s} | " + " | ".join(_percent(counts[n][s], int(groups[n].sum())) for n in names) + " |")
     warned = np.array([s == "ok" and (w or 0) > 0 for s, w in zip(status, table.column("warnings").to_pylist())])
-    lines.append("| of which ok with warnings | " + " | ".join(str(int((warned & groups[n]).sum())) for n in names)
-                 + " |")
     raised = np.array([bool(e) for e in table.column("error").to_pylist()])
     present = [c for c in VIOLATIONS if c in table.column_names]
     violating = np.nansum([_floats(table.column(c).to_pylist()) for c in present], axis=0) > 0 if present else \
         np.zeros(table.num_rows, dtype=bool)
-    lines.append("| raised an error | " + " | ".join(str(int((raised & groups[n]).sum())) for n in names) + " |")
-    lines.append("| broke a commanded limit | " + " | ".join(str(int((violating & groups[n]).sum())) for n in names)
-                 + " |")
+    for label, mask in (("of which ok with warnings", warned), ("raised an error", raised),
+                        ("broke a commanded limit", violating)):
+        lines.append(f"| {label} | " + " | ".join(str(int((mask & groups[n]).sum())) for n in names) + " |")
     return lines + [""]
 
 

@@ -22,7 +22,7 @@ from aeroarm.sim.scenario import Scenario
 from aeroarm.viz.scene import TRAIL_POINTS, TRAIL_S, Frame
 
 COLUMNS = ("time", "base_position", "rotation", "q", "ref_base_position", "ref_ee_position_base", "ee_position_base",
-           "thrusts", "rotor_efficiency", "disturbance_force_base", "disturbance_force_ee", "payload_mass")
+           "thrusts", "rotor_efficiency", "disturbance_force_base", "disturbance_force_ee")
 REQUIRED = COLUMNS[:8]
 
 
@@ -50,14 +50,18 @@ class Replay(NamedTuple):
         c = self.columns
         return np.concatenate([c["base_position"][k], matrix_to_quat_wxyz(c["rotation"][k]), c["q"][k]])
 
-    def frame(self, k: int, control_hz: float) -> Frame:
+    def ee_world(self, steps: np.ndarray | slice) -> np.ndarray:
+        """The end effector's logged positions at ``steps``, in the world frame [m]."""
+        c = self.columns
+        return c["base_position"][steps] + np.einsum("kij,kj->ki", c["rotation"][steps], c["ee_position_base"][steps])
+
+    def frame(self, k: int) -> Frame:
         """What step ``k`` shows (world frame): references, trails over the last TRAIL_S, thrusts, forces."""
         c, airframe = self.columns, self.robot.airframe
         position, rotation = c["base_position"][k], c["rotation"][k]
-        back = max(k - int(TRAIL_S * control_hz), 0)
+        back = max(k - int(TRAIL_S * self.scenario.rates.control_hz), 0)
         steps = np.unique(np.linspace(back, k, TRAIL_POINTS).astype(int))
-        ee_world = c["base_position"][steps] + np.einsum("kij,kj->ki", c["rotation"][steps],
-                                                         c["ee_position_base"][steps])
+        ee_world = self.ee_world(steps)
         rotors = position + np.array([rotation @ rotor.position for rotor in airframe.rotors])
         efficiencies = c["rotor_efficiency"][k] if "rotor_efficiency" in c else None
         saturated = rotors_at_bound(c["thrusts"][k], airframe.thrust_min, airframe.thrust_max, efficiencies)
@@ -72,8 +76,7 @@ class Replay(NamedTuple):
     def extent(self) -> tuple[np.ndarray, np.ndarray]:
         """The lowest and highest corner [m, world] of every logged base and end-effector position."""
         c = self.columns
-        ee = c["base_position"] + np.einsum("kij,kj->ki", c["rotation"], c["ee_position_base"])
-        points = np.vstack([c["base_position"], ee, c["ref_base_position"]])
+        points = np.vstack([c["base_position"], self.ee_world(slice(None)), c["ref_base_position"]])
         return points.min(axis=0), points.max(axis=0)
 
 

@@ -40,10 +40,11 @@ TRAIL_S = 2.0
 TRAIL_POINTS = 40
 
 
-def visual_model(robot: RobotDescription, payload: bool) -> mujoco.MjModel:
-    """The plant's model of ``robot`` (with the payload body if the run had one) with visual geoms, a floor and a
-    light; geoms collide with nothing and add no mass (the spec takes inertias as given)."""
-    spec = build_spec(robot, timestep=1e-3, integrator="rk4", payload=payload)
+def visual_model(robot: RobotDescription) -> mujoco.MjModel:
+    """The plant's model of ``robot`` with visual geoms, a floor and a light; geoms collide with nothing and add
+    no mass (the spec takes inertias as given). The plant's payload body is left out: it has no joint, so the
+    replayed qpos is the same without it."""
+    spec = build_spec(robot, timestep=1e-3, integrator="rk4")
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1920, 1080
     spec.visual.quality.shadowsize = 1024
     spec.visual.quality.offsamples = 0  # multisampling doubles the time of a software (llvmpipe) frame

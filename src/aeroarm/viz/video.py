@@ -45,13 +45,11 @@ class _Panel:
         import mujoco
 
         self.replay, self.camera = replay, camera
-        payload = "payload_mass" in replay.columns and bool(np.any(replay.columns["payload_mass"] > 0))
-        self.model = visual_model(replay.robot, payload)
+        self.model = visual_model(replay.robot)
         self.data = mujoco.MjData(self.model)
         self.renderer = mujoco.Renderer(self.model, height, width)
         self.view = mujoco.MjvCamera()
         self.extent = replay.extent()
-        self.control_hz = replay.scenario.rates.control_hz
 
     def render(self, t: float) -> np.ndarray:
         import mujoco
@@ -59,7 +57,7 @@ class _Panel:
         k = self.replay.sample(self.replay.times[0] + t)
         self.data.qpos[:] = self.replay.qpos(k)
         mujoco.mj_forward(self.model, self.data)
-        frame = self.replay.frame(k, self.control_hz)
+        frame = self.replay.frame(k)
         apply_camera(self.view, camera_pose(self.camera, frame, self.extent))
         self.renderer.update_scene(self.data, camera=self.view)
         add_markers(self.renderer.scene, frame)

@@ -7,8 +7,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import numpy as np
-
 from aeroarm.viz.replay import load_replay
 from aeroarm.viz.scene import add_markers, visual_model
 
@@ -23,8 +21,7 @@ def view(folder: Path) -> None:
     import mujoco.viewer
 
     replay = load_replay(folder)
-    payload = "payload_mass" in replay.columns and bool(np.any(replay.columns["payload_mass"] > 0))
-    model = visual_model(replay.robot, payload)
+    model = visual_model(replay.robot)
     data = mujoco.MjData(model)
     start, end = float(replay.times[0]), float(replay.times[-1])
     state = {"t": start, "paused": False}
@@ -49,6 +46,6 @@ def view(folder: Path) -> None:
             mujoco.mj_forward(model, data)
             with viewer.lock():
                 viewer.user_scn.ngeom = 0
-                add_markers(viewer.user_scn, replay.frame(k, replay.scenario.rates.control_hz))
+                add_markers(viewer.user_scn, replay.frame(k))
             viewer.sync()
             time.sleep(1.0 / 60.0)
