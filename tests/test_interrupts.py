@@ -10,7 +10,8 @@ SCRIPT = textwrap.dedent("""
     import signal
     from aeroarm import interrupts
 
-    interrupts.install()
+    installed = interrupts.installed(restore=False)
+    installed.__enter__()
 
     class Finalized:
         def __del__(self):  # Python cannot raise the KeyboardInterrupt here: it would print "Exception ignored"

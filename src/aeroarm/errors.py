@@ -20,14 +20,38 @@ class SimulationError(RuntimeError):
     """A simulation that went wrong (NaN, blow-up, solver failure). The CLI exits with code 1."""
 
 
+def _is_field(part: str) -> bool:
+    """A location step that names a field, an index or a mapping key, not one of pydantic's own names for the
+    branch of a union it tried (``function-after[_bounded(), float]``, ``tuple[...]``, ``type=NAME``)."""
+    return not (part.startswith("type=") or "[" in part)
+
+
+def _first(error: ValidationError) -> dict:
+    """The first error of a pydantic error; for a field of several types (a union), the branch that got deepest
+    into the value (``{elbow: inf}`` for ``number | {joint: number}``: the mapping's entry, not "not a number")."""
+    errors = error.errors()
+    field = _field(errors[0])
+    same = [e for e in errors if _field(e) == field or _field(e).startswith(f"{field}.")]
+    return max(same, key=lambda e: len(e["loc"]))
+
+
+def _field(detail: dict) -> str:
+    return ".".join(str(part) for part in detail["loc"] if _is_field(str(part))) or "(top level)"
+
+
+def validation_field(error: ValidationError) -> str:
+    """The dotted name of the first offending field of a pydantic error (``reference.base.segments.1.target``)."""
+    return _field(_first(error))
+
+
 def describe_validation_error(source: str, error: ValidationError) -> str:
     """One line naming ``source`` (a file or section) and the first offending field of a pydantic error. A
     ``type=NAME`` step in the location (the branch of a section chosen by its ``type``, such as the controller's)
-    is left out of the field's name and said in the message."""
-    first = error.errors()[0]
+    is left out of the field's name and said in the message; so are pydantic's names for a union's branches."""
+    first = _first(error)
     loc = [str(part) for part in first["loc"]]
     chosen = [part.removeprefix("type=") for part in loc if part.startswith("type=")]
-    field = ".".join(part for part in loc if not part.startswith("type=")) or "(top level)"
+    field = _field(first)
     message = first["msg"].removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
         message = f"unknown key (type {chosen[-1]} does not take it)" if chosen else "unknown key"

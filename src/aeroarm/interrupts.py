@@ -1,13 +1,13 @@
 """Ctrl-C (SIGINT) and SIGTERM for the command line, so that an interrupt at any moment gives one line, a true
 exit code and either the complete output or none of it.
 
-Signals belong to the process, so this module holds the process's signal state: :func:`install` (called once by
-the CLI) routes SIGINT to ``KeyboardInterrupt`` and SIGTERM to :class:`Terminated`. Python cannot raise an
+Signals belong to the process, so this module holds the process's signal state: :func:`installed` (around a
+CLI command) routes SIGINT to ``KeyboardInterrupt`` and SIGTERM to :class:`Terminated`. Python cannot raise an
 exception inside a finalizer or a weakref callback (it prints "Exception ignored" and carries on); such a signal
 is kept, silently, and raised by the next :func:`held` instead, so that the interrupted work still never lands.
 Once :func:`commit` is called (the output is in place) later signals are ignored: what is left is printing and
 exiting.
-Without :func:`install` (aeroarm used as a library), :func:`held` only ignores the signals inside its block."""
+Outside :func:`installed` (aeroarm used as a library), :func:`held` only ignores the signals inside its block."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def _exception(signum: int) -> BaseException:
 def _on_signal(signum: int, frame: FrameType | None) -> None:
     if _state["committed"]:
         return
-    _state["kept"] = signum  # cleared only by install(): once interrupted, the work may not complete
+    _state["kept"] = signum  # cleared only by installed(): once interrupted, the work may not complete
     raise _exception(signum)
 
 
@@ -43,16 +43,30 @@ def _unraisable(hook_args: "sys.UnraisableHookArgs") -> None:
     sys.__unraisablehook__(hook_args)
 
 
-def install() -> None:
-    """Route SIGINT and SIGTERM to exceptions for this process (main thread), with no signal kept yet."""
+@contextmanager
+def installed(restore: bool = True) -> Iterator[None]:
+    """SIGINT and SIGTERM routed to exceptions for this process (main thread) inside the block, with no signal
+    kept yet. With ``restore``, the caller's handlers and unraisable hook are back on leaving it (a program that
+    calls the CLI in-process keeps its own: a test suite stays stoppable by ``timeout``); without, a committed
+    output keeps the signals ignored until the process exits."""
+    previous = {sig: signal.getsignal(sig) for sig in SIGNALS}
+    previous_hook = sys.unraisablehook
     _state.update(installed=True, kept=None, committed=False)
     for sig in SIGNALS:
         signal.signal(sig, _on_signal)
     sys.unraisablehook = _unraisable
+    try:
+        yield
+    finally:
+        if restore:
+            for sig, handler in previous.items():
+                signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+            sys.unraisablehook = previous_hook
+            _state.update(installed=False, kept=None, committed=False)
 
 
 def received() -> int | None:
-    """The signal (SIGINT or SIGTERM) that interrupted the work since :func:`install`, if any: library code may turn
+    """The signal (SIGINT or SIGTERM) that interrupted the work since :func:`installed` began, if any: library code may turn
     the exception it raised into another one (matplotlib's C++ code does), so the CLI asks here."""
     return None if _state["kept"] is None else int(_state["kept"])
 
@@ -76,8 +90,9 @@ def held() -> Iterator[None]:
 
 
 def commit() -> None:
-    """The output is in place: from now on SIGINT and SIGTERM are ignored when :func:`install` was called (also
-    through interpreter shutdown, which resets Python-level handlers to the default); otherwise nothing changes."""
+    """The output is in place: from now on SIGINT and SIGTERM are ignored inside :func:`installed` (and, when it
+    does not restore, through interpreter shutdown, which resets Python-level handlers to the default);
+    otherwise nothing changes."""
     _state["committed"] = True
     if _state["installed"]:
         try:

@@ -2,7 +2,7 @@
 
 A number in an input file is a number: not a boolean and not a numeric string (pydantic would otherwise turn
 ``true`` into 1.0 and ``'1'`` into 1.0), finite (the models set ``allow_inf_nan=False``), and of a size an SI
-input can have: |x| <= ``MAX_MAGNITUDE``.
+input can have: |x| <= ``MAX_MAGNITUDE``. A flag is ``true`` or ``false``, not ``'yes'``, ``1`` or ``'on'``.
 """
 
 from __future__ import annotations
@@ -26,6 +26,8 @@ Real = Annotated[float, Field(strict=True), AfterValidator(_bounded)]
 """A finite float (an integer is accepted) of magnitude at most MAX_MAGNITUDE."""
 Count = Annotated[int, Field(strict=True)]
 """An integer (not a boolean, not a float)."""
+Flag = Annotated[bool, Field(strict=True)]
+"""A boolean: YAML ``true`` or ``false`` (not a string, not a number)."""
 Vec3 = tuple[Real, Real, Real]
 """Three reals: a vector [x, y, z] in the frame its field names."""
 

@@ -9,7 +9,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validat
 
 from aeroarm.control.limits.joint_position import DEFAULT_MARGIN
 from aeroarm.conventions import GRAVITY
-from aeroarm.schema import Real
+from aeroarm.schema import Flag, Real
 from aeroarm.tree import deep_merge, parse_yaml
 
 PROFILES = ("paper", "tuned")
@@ -88,7 +88,7 @@ class Posture(BaseModel):
     """Optional weak joint posture task for the arm's null space (off in the paper profile)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    enabled: bool = False
+    enabled: Flag = False
     weight: Real = Field(0.1, gt=0.0)
     kp: Real = Field(4.0, gt=0.0)
     kv: Real = Field(4.0, gt=0.0)
@@ -114,7 +114,7 @@ class ControllerConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     type: Literal["wbc-qp", "wbc-unconstrained"] = "wbc-qp"
     profile: Literal["paper", "tuned"] = "paper"
-    integral: bool = True
+    integral: Flag = True
     solver: Literal["daqp", "quadprog"] = "daqp"
     gains: Gains = Gains()
     weights: TaskWeights = TaskWeights()
@@ -122,7 +122,7 @@ class ControllerConfig(BaseModel):
     integral_action: IntegralAction = IntegralAction()
     joint_limits: JointLimitRows = JointLimitRows()
     posture: Posture = Posture()
-    integral_tilt: bool = False
+    integral_tilt: Flag = False
     """The integral's world force joins the desired thrust direction (docs/controller.md#integral-tilt): the
     integral then rejects horizontal disturbances too. Off in the paper's law."""
     thrust_direction_min_norm: Real = Field(0.5, gt=0.0, lt=GRAVITY)

@@ -20,7 +20,6 @@ import platform
 import tempfile
 import time
 from collections.abc import Mapping
-from importlib import metadata
 from pathlib import Path
 
 import daqp
@@ -37,8 +36,8 @@ from aeroarm.sim.runner import Setup, build, run
 from aeroarm.sim.scenario import Scenario, load_scenario
 from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
+from aeroarm.versions import package_versions
 
-PACKAGES = ("aeroarm", "numpy", "mujoco", "pin", "daqp", "scipy")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -148,14 +147,8 @@ def _closed_loop_rtf(scenario: Scenario, setup: Setup, repeat: int) -> float:
 
 
 def machine() -> dict:
-    versions = {}
-    for package in PACKAGES:
-        try:
-            versions[package] = metadata.version(package)
-        except metadata.PackageNotFoundError:
-            versions[package] = None
     return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
-            "cpus": os.cpu_count(), "python": platform.python_version(), "packages": versions}
+            "cpus": os.cpu_count(), "python": platform.python_version(), "packages": package_versions()}
 
 
 def bench(repeat: int = 3, duration_s: float | None = None) -> dict:

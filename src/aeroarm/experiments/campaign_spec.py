@@ -31,8 +31,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, field_validator, model_validator
 
 from aeroarm.errors import InputError, describe_validation_error
-from aeroarm.schema import Count, Real
-from aeroarm.sim.scenario import Scenario, load_scenario
+from aeroarm.schema import Count, Flag, Real
+from aeroarm.sim.scenario import NAME_PATTERN, Scenario, load_scenario
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 SEED_BOUND = 2**31
@@ -208,7 +208,8 @@ class CampaignSpec(BaseModel):
     """A campaign file, validated (a field that does not exist, N <= 0 or a bad bound names itself)."""
 
     model_config = _STRICT
-    name: str
+    name: str = Field(pattern=NAME_PATTERN, max_length=64)
+    """A plain name (letters, digits, '.', '_', '-'): the default results folder is campaigns/NAME."""
     base: str
     """A bundled scenario name or a scenario file (relative to the campaign file)."""
     overrides: list[str] = []
@@ -216,7 +217,7 @@ class CampaignSpec(BaseModel):
     """Draws per grid point."""
     seed: Count = Field(default=0, ge=0)
     seeds: Literal["campaign", "base"] = "campaign"
-    paired: bool = False
+    paired: Flag = False
     """The same draws and seeds at every grid point: the grid's values meet the same conditions (a paired
     comparison) instead of independent ones."""
     grid: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
@@ -260,6 +261,8 @@ def load_campaign(name_or_path: str | Path) -> tuple[CampaignSpec, Path]:
         raise InputError(f"{path}: no such campaign file (bundled: {', '.join(BUNDLED)})") from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise InputError(f"{path}: not a readable YAML file ({type(exc).__name__})") from None
+    if not isinstance(raw, dict):
+        raise InputError(f"{path}: expected a mapping of campaign fields (name, base, runs, ...)")
     try:
         return CampaignSpec.model_validate(raw), path.parent
     except ValidationError as exc:

@@ -11,7 +11,6 @@ import re
 import shutil
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
-from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
@@ -19,8 +18,8 @@ import h5py
 import numpy as np
 
 from aeroarm.errors import InputError
+from aeroarm.versions import package_versions
 
-PACKAGES = ("aeroarm", "mujoco", "pin", "numpy", "daqp", "quadprog")
 CHUNK_STEPS = 1024
 """Control steps buffered in memory before they are appended to the file (one HDF5 chunk per column)."""
 _TEXT = h5py.string_dtype("utf-8")
@@ -56,7 +55,7 @@ class StepLog:
         self.chunk_steps = chunk_steps
         self.expected_steps = expected_steps
         """Rows the log will hold: with a path, the first row checks that the disk has room for them all."""
-        self.attrs: dict[str, Any] = {f"version_{p}": version(p) for p in PACKAGES}
+        self.attrs: dict[str, Any] = {f"version_{p}": v for p, v in package_versions().items() if v is not None}
         self.n_steps = 0
         self._file = h5py.File(path, "w") if path is not None else None
         self._buffers: dict[str, np.ndarray] = {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -12,8 +13,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from aeroarm.control.config import ControllerConfig
 from aeroarm.control.factory import ControllerSpec
-from aeroarm.errors import InputError, describe_validation_error
-from aeroarm.schema import Count, Real, Vec3
+from aeroarm.errors import InputError, describe_validation_error, validation_field
+from aeroarm.schema import Count, Flag, Real, Vec3
 from aeroarm.tree import deep_merge, parse_yaml, set_dotted
 from aeroarm.estimation import check_gain_stability
 from aeroarm.sensors.config import check_rates, is_integer_ratio
@@ -119,11 +120,11 @@ class Uncertainty(BaseModel):
     """The controller model's mismatch (the plant is the true description). Default: the paper's."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    enabled: bool = True
+    enabled: Flag = True
     links: list[str] | None = None
     mass_scale: Real = Field(0.9, gt=0.0)
     inertia_scale: Real = Field(0.9, gt=0.0)
-    drop_products_of_inertia: bool = True
+    drop_products_of_inertia: Flag = True
     com_offsets: dict[str, Vec3] = {}
     """Link name -> offset [m, link frame] of the model's centre of mass from the true one (the base link too)."""
 
@@ -179,12 +180,6 @@ class Scenario(BaseModel):
     health: HealthConfig = HealthConfig()
     disturbances: list[Disturbance] = []
     """Wind, rotor faults, payloads, pushes and sensor faults, each with its window (:mod:`aeroarm.world`)."""
-
-    @model_validator(mode="after")
-    def _long_enough(self):
-        if self.duration_s < 1.0 / self.rates.control_hz:
-            raise ValueError(f"duration_s ({self.duration_s} s) is shorter than one control period")
-        return self
 
     @property
     def control_period(self) -> float:
@@ -283,32 +278,46 @@ def _load_scenario(name_or_path: str, overrides: list[str]) -> Scenario:
     try:
         scenario = Scenario.model_validate(raw)
     except ValidationError as exc:
-        raise InputError(describe_validation_error(str(path), exc)) from exc
-    _check_schedule(scenario, str(path))
+        raise InputError(describe_validation_error(_source(path, overrides, validation_field(exc)), exc)) from exc
+    _check_schedule(scenario, lambda field: _source(path, overrides, field))
     return scenario
 
 
-def _check_schedule(scenario: Scenario, source: str) -> None:
-    """Rates must nest: physics on the loop tick, control/IMU/GNSS on integer ratios; estimator gains stable."""
+def _source(path: Path, overrides: list[str], field: str) -> str:
+    """Where a bad ``field`` came from: the last ``--set`` that wrote it or a section holding it, else the file."""
+    for item in reversed(overrides):
+        key = item.split("=", 1)[0].strip()
+        if field == key or field.startswith(f"{key}.") or key.startswith(f"{field}."):
+            return f"--set {item}"
+    return str(path)
+
+
+def _check_schedule(scenario: Scenario, source: Callable[[str], str]) -> None:
+    """At least one control period; rates must nest: physics on the loop tick, control/IMU/GNSS on integer ratios;
+    estimator gains stable.
+    ``source(field)`` names where a field came from (the file or a ``--set``)."""
     rates, sensing = scenario.rates, scenario.sensing
+    if scenario.duration_s < scenario.control_period:
+        raise InputError(f"{source('duration_s')}: duration_s ({scenario.duration_s} s) is shorter than one control "
+                         f"period ({scenario.control_period:g} s)")
     if sensing.enabled:
         try:
             check_rates(sensing.imu, sensing.gnss, rates.control_hz)
         except ValueError as exc:
-            raise InputError(f"{source}: sensing.{exc}") from exc
+            raise InputError(f"{source('sensing')}: sensing.{exc}") from exc
         try:
             check_gain_stability(sensing.estimator, sensing.gnss.rate_hz)
         except ValueError as exc:
-            raise InputError(f"{source}: sensing.estimator.{exc}") from exc
+            raise InputError(f"{source('sensing.estimator')}: sensing.estimator.{exc}") from exc
     what = "control_hz and sensing.imu.rate_hz" if sensing.enabled else "control_hz"
     if not is_integer_ratio(rates.physics_hz, scenario.tick_hz):
-        raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
+        raise InputError(f"{source('rates')}: rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
     if scenario.physics_steps_per_tick > MAX_PHYSICS_STEPS_PER_TICK:
-        raise InputError(f"{source}: rates.physics_hz ({rates.physics_hz} Hz) is more than "
+        raise InputError(f"{source('rates')}: rates.physics_hz ({rates.physics_hz} Hz) is more than "
                          f"{MAX_PHYSICS_STEPS_PER_TICK} physics steps per tick of {what} ({scenario.tick_hz} Hz)")
     gain = scenario.controller.joint_limits.barrier_gain if isinstance(scenario.controller, ControllerConfig) else None
     if gain is not None and gain * scenario.control_period > BARRIER_GAIN_TIMES_PERIOD:
-        raise InputError(f"{source}: controller.joint_limits.barrier_gain ({gain} 1/s) times the control period "
+        raise InputError(f"{source('controller.joint_limits.barrier_gain')}: controller.joint_limits.barrier_gain ({gain} 1/s) times the control period "
                          f"must be at most {BARRIER_GAIN_TIMES_PERIOD} (the barrier is exact only in continuous time): "
                          f"at most {BARRIER_GAIN_TIMES_PERIOD / scenario.control_period:g} 1/s here")
 

@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict
 
 from aeroarm.estimation import EstimatorConfig, NavigationFilter
 from aeroarm.plant.mujoco_plant import MujocoPlant
+from aeroarm.schema import Flag
 from aeroarm.seeding import rng
 from aeroarm.sensors import GNSS, IMU, Encoder, EncoderConfig, GNSSConfig, GnssFix, IMUConfig, JointVelocityFilter
 from aeroarm.sensors import JointVelocityFilterConfig
@@ -42,7 +43,7 @@ class SensingConfig(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    enabled: bool = False
+    enabled: Flag = False
     controller_input: Literal["estimate", "truth"] = "estimate"
     imu: IMUConfig = IMUConfig()
     gnss: GNSSConfig = GNSSConfig()

@@ -2,24 +2,38 @@
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from aeroarm.schema import Real, Vec3
+from aeroarm.schema import Flag, Real, Vec3
 from aeroarm.world.window import Window
+
+
+MAX_OFFSET_M = 1.0
+"""The farthest a held payload's centre of mass may be from the end-effector frame [m]."""
 
 
 class Payload(Window):
     """``mass`` [kg] with its centre of mass at ``offset`` [m] and principal moments ``inertia`` [kg m^2] about it
-    (end-effector link frame; zero: a point mass), attached at ``t_start`` and released at ``t_end`` if given.
+    (end-effector link frame; zero: a point mass; the centre of mass within ``MAX_OFFSET_M`` of the end-effector
+    frame: a payload held by the gripper), attached at ``t_start`` and released at ``t_end`` if given.
     Unknown to the controller unless ``known_to_controller`` (then its model gains the payload at ``t_start``)."""
 
     type: Literal["payload"] = "payload"
     mass: Real = Field(gt=0.0, le=1e3)
     offset: Vec3 = (0.0, 0.0, 0.0)
     inertia: Vec3 = (0.0, 0.0, 0.0)
-    known_to_controller: bool = False
+    known_to_controller: Flag = False
+
+    @field_validator("offset")
+    @classmethod
+    def _held(cls, offset: tuple[float, float, float]) -> tuple[float, float, float]:
+        if math.hypot(*offset) > MAX_OFFSET_M:
+            raise ValueError(f"{list(offset)} m is {math.hypot(*offset):.3g} m from the end-effector frame; a held "
+                             f"payload's centre of mass is at most {MAX_OFFSET_M:g} m from it")
+        return offset
 
     @model_validator(mode="after")
     def _physical_inertia(self):

@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from aeroarm.schema import Count, Real
+from aeroarm.schema import Count, Flag, Real
 from aeroarm.world.window import Window
 
 
@@ -20,4 +20,4 @@ class RotorFault(Window):
     type: Literal["rotor_fault"] = "rotor_fault"
     rotor: Count = Field(ge=1)
     efficiency: Real = Field(ge=0.0, le=1.0)
-    known_to_controller: bool = False
+    known_to_controller: Flag = False

@@ -16,7 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 from scipy.linalg import block_diag, expm, solve_continuous_lyapunov
 
 from aeroarm.conventions import E1, E3, Matrix, Vector
-from aeroarm.schema import Real, Vec3
+from aeroarm.schema import Flag, Real, Vec3
 from aeroarm.world.window import Window
 
 FOOT = 0.3048
@@ -92,7 +92,7 @@ class Wind(Window):
     """Discrete gusts added to the mean; each must lie inside the window."""
     turbulence: Turbulence | None = None
     """Dryden turbulence added to the mean; null: none."""
-    on_links: bool = False
+    on_links: Flag = False
     """Drag on the arm links (airframe ``drag.link_area_coefficients``) as well as on the base."""
 
     @field_validator("gusts")
