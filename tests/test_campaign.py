@@ -94,8 +94,10 @@ def test_the_command_runs_refuses_another_specs_folder_and_names_a_bad_field(tmp
     from aeroarm.sim.scenario import load_scenario
 
     runs = campaign_runs(load_campaign(path)[0])
-    for file, index in reruns:  # each worst run's scenario file is that run's scenario
-        assert load_scenario(file) == load_scenario("s1-setpoint", runs[int(index)].overrides)
+    for file, index in reruns:  # each worst run's scenario file is that run's scenario, under a name of its own
+        rerun = load_scenario(file)
+        assert rerun.name == f"{SPEC['name']}-run-{index}"
+        assert rerun == load_scenario("s1-setpoint", [*runs[int(index)].overrides, f"name={rerun.name}"])
     path.write_text(yaml.safe_dump({**SPEC, "grid": {}, "runs": 2, "seed": 6}))
     assert main(["campaign", str(path), "--out", str(out), "--quiet"]) == 2
     assert "another campaign spec" in capsys.readouterr().err

@@ -19,11 +19,14 @@ from typing import TYPE_CHECKING
 
 from aeroarm import interrupts
 from aeroarm.errors import InputError, SimulationError
+from aeroarm.versions import version_line
 
 if TYPE_CHECKING:
     from aeroarm.viz.video import VideoInfo
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
+MAX_CHECK_STATES = 10_000
+"""`model check --states` at most (about 0.5 ms a state here: seconds)."""
 
 
 def _model_check(args: argparse.Namespace) -> int:
@@ -293,9 +296,8 @@ def _view(args: argparse.Namespace) -> int:
 
     log = run_log(args.run)
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY") and sys.platform.startswith("linux"):
-        print(f"aeroarm: view needs a display (none here); render a video instead: aeroarm render {args.run}",
-              file=sys.stderr)
-        return EXIT_BAD_INPUT
+        raise InputError(f"view needs a display (none here: DISPLAY and WAYLAND_DISPLAY are unset); render a video "
+                         f"instead: aeroarm render {args.run}")
     from aeroarm.viz.viewer import view
 
     view(log.parent)
@@ -349,6 +351,17 @@ def _positive_int(text: str) -> int:
     return int(text)
 
 
+def _count_up_to(bound: int) -> Callable[[str], int]:
+    """An argparse type: an integer from 1 to ``bound``."""
+
+    def count(text: str) -> int:
+        if not text.isdigit() or not 1 <= int(text) <= bound:
+            raise argparse.ArgumentTypeError(f"expected an integer from 1 to {bound}, got {text!r}")
+        return int(text)
+
+    return count
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -386,6 +399,8 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="aeroarm", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=version_line(),
+                        help="print aeroarm's version and those of the libraries behind its numbers")
     commands = parser.add_subparsers(dest="command", required=True)
 
     model = commands.add_parser("model", help="robot description tools")
@@ -393,7 +408,8 @@ def build_parser() -> argparse.ArgumentParser:
     check = model_commands.add_parser("check", help="sanity and plant-vs-model agreement of a robot description")
     check.add_argument("robot", nargs="?", default=None, help="airframe YAML or its directory (default: bundled robot)")
     check.add_argument("--json", action="store_true", help="print the report as JSON")
-    check.add_argument("--states", type=_positive_int, default=100, help="number of random states (default 100)")
+    check.add_argument("--states", type=_count_up_to(MAX_CHECK_STATES), default=100,
+                       help=f"number of random states (default 100, at most {MAX_CHECK_STATES})")
     check.add_argument("--seed", type=_seed, default=0, help="seed of the random states (an integer >= 0)")
     check.set_defaults(handler=_model_check)
 
@@ -493,20 +509,23 @@ def _outcome(exc: BaseException) -> tuple[int, str] | None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """The command with ``argv`` (default: the program's arguments), its exit code returned. Called with ``argv``
+    (in-process: a test, a notebook) the caller's signal handlers are back when it returns; as the program, a
+    finished command keeps SIGINT and SIGTERM ignored until the process exits."""
     args = build_parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
-    interrupts.install()
-    try:
-        return handler(args)
-    except (Exception, KeyboardInterrupt) as exc:
-        interrupts.commit()  # nothing more will be written: a second Ctrl-C must not interrupt the report
-        outcome = _outcome(exc)
-        if outcome is None:
-            raise
-        print(outcome[1], file=sys.stderr)
-        return outcome[0]
-    finally:  # the outcome is decided: a late signal must not turn it into a crash or a different exit code
-        interrupts.commit()
+    with interrupts.installed(restore=argv is not None):
+        try:
+            return handler(args)
+        except (Exception, KeyboardInterrupt) as exc:
+            interrupts.commit()  # nothing more will be written: a second Ctrl-C must not interrupt the report
+            outcome = _outcome(exc)
+            if outcome is None:
+                raise
+            print(outcome[1], file=sys.stderr)
+            return outcome[0]
+        finally:  # the outcome is decided: a late signal must not turn it into a crash or a different exit code
+            interrupts.commit()
 
 
 if __name__ == "__main__":

@@ -176,7 +176,7 @@ def write_summary(out: Path, spec: CampaignSpec, runs: list[CampaignRun], base: 
                         lines.append(f"| {value} | {group} | {int(rows.sum())} | {100 * failed[rows].mean():.1f} % "
                                      f"| {text} |")
             lines.append("")
-    lines += _worst_runs(out, table, runs, base, status, failed, errors[WORST], groups)
+    lines += _worst_runs(out, spec.name, table, runs, base, status, failed, errors[WORST], groups)
     path = out / "summary.md"
     path.write_text("\n".join(lines) + "\n")
     write_markdown_report(out, path, f"aeroarm campaign {spec.name}")
@@ -276,10 +276,11 @@ def _parameter_figure(path: Path, numeric: dict[str, np.ndarray], worst: np.ndar
         plt.close(fig)
 
 
-def _worst_runs(out: Path, table: pa.Table, runs: list[CampaignRun], base: str, status: list[str],
+def _worst_runs(out: Path, campaign: str, table: pa.Table, runs: list[CampaignRun], base: str, status: list[str],
                 failed: np.ndarray, worst: np.ndarray, groups: dict[str, np.ndarray]) -> list[str]:
     """The worst runs of each group (not ok first, then by the WORST error), each with its scenario written to
-    ``out/reruns/run-K.yaml`` (the base with the run's overrides, validated) and the command that reruns it."""
+    ``out/reruns/run-K.yaml`` (the base with the run's overrides, validated, named ``CAMPAIGN-run-K`` so that each
+    rerun has its own folder runs/CAMPAIGN-run-K) and the command that reruns it."""
     from aeroarm.sim.scenario import load_scenario, scenario_yaml
 
     by_index = {run.index: run for run in runs}
@@ -296,7 +297,7 @@ def _worst_runs(out: Path, table: pa.Table, runs: list[CampaignRun], base: str, 
         for i in order[:WORST_LISTED]:
             run = by_index[indices[i]]
             scenario = out / RERUNS / f"run-{run.index}.yaml"
-            scenario.write_text(scenario_yaml(load_scenario(base, run.overrides)))
+            scenario.write_text(scenario_yaml(load_scenario(base, [*run.overrides, f"name={campaign}-run-{run.index}"])))
             cause = f" ({causes[i]})" if causes[i] else ""
             value = f"{worst[i]:.2f}" if np.isfinite(worst[i]) else "–"
             lines += [f"- run {run.index}: {status[i]}{cause}, {WORST} {value}: "

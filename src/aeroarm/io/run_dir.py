@@ -2,9 +2,13 @@
 written atomically: the new output is staged in a hidden sibling folder and swapped in by renames, so an earlier
 output stays intact until the new one is complete, and nothing is left half-written when anything fails.
 
-Every output holds a manifest, ``.aeroarm.json``: its kind (``run``, ``reproduce``, ``compare``, ``export``), the
-entries aeroarm wrote at its top and every file below it. Only a folder whose manifest has the same kind, and which
-holds nothing else at any depth (but other aeroarm outputs, such as an export inside a run), is ever replaced.
+Every output holds a manifest, ``.aeroarm.json``: its kind (``run``, ``reproduce``, ``compare``, ``export``,
+``campaign``), the entries aeroarm wrote at its top and every file below it. Only a folder whose manifest has the same
+kind, and which holds nothing else at any depth (but other aeroarm outputs, such as an export inside a run), is ever
+replaced, and only when it can be: its parent lets it be renamed and each of its folders lets its entries be deleted
+(checked before any work). A campaign's folder is not staged but grown in place (:func:`open_output_directory`),
+each file listed in its manifest before it is renamed into place; a file whose name starts with :data:`PARTIAL`
+is one aeroarm was writing when it was stopped, never a user's.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import os
 import shutil
 import sys
 import tempfile
+import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,7 +27,9 @@ from aeroarm import interrupts
 from aeroarm.errors import InputError
 
 MANIFEST = ".aeroarm.json"
-KINDS = ("run", "reproduce", "compare", "export")
+KINDS = ("run", "reproduce", "compare", "export", "campaign")
+PARTIAL = ".aeroarm-partial-"
+"""Name prefix of a file being written (renamed to its own name when complete)."""
 
 
 def _manifest(folder: Path) -> dict | None:
@@ -50,14 +57,31 @@ def _foreign(folder: Path, files: set[str]) -> list[str]:
         here = Path(root).relative_to(folder)
         for name in list(dirs):
             path = (here / name).as_posix()
-            if _manifest(folder / path) is not None:
+            if name.startswith(PARTIAL):  # an output aeroarm was writing or moving aside when it was stopped
+                dirs.remove(name)
+            elif _manifest(folder / path) is not None:
                 dirs.remove(name)  # a nested aeroarm output: replaced with this one
             elif path not in folders:
                 foreign.append(path + "/")
                 dirs.remove(name)
-        foreign += [(here / name).as_posix() for name in names
-                    if (here / name).as_posix() not in files and not (here == Path(".") and name == MANIFEST)]
+        foreign += [(here / name).as_posix() for name in names if (here / name).as_posix() not in files
+                    and not (here == Path(".") and name == MANIFEST) and not name.startswith(PARTIAL)]
     return sorted(foreign)
+
+
+def _writable(folder: Path) -> bool:
+    """Entries can be added to, renamed in and deleted from ``folder`` by this process."""
+    return os.access(folder, os.W_OK | os.X_OK, effective_ids=os.access in os.supports_effective_ids)
+
+
+def _not_replaceable(folder: Path) -> str | None:
+    """Why the output ``folder`` could not be replaced (renamed aside, then deleted), or None."""
+    if not _writable(folder.parent):
+        return f"{folder.parent} is not writable, so the earlier output cannot be moved aside"
+    for root, _, _ in os.walk(folder):
+        if not _writable(Path(root)):
+            return f"{root} is not writable, so the earlier output's files cannot be deleted"
+    return None
 
 
 def check_output_directory(out: Path, kind: str) -> Path:
@@ -96,6 +120,10 @@ def check_output_directory(out: Path, kind: str) -> Path:
     if foreign:
         raise InputError(f"--out {out}: holds entries aeroarm did not write ({', '.join(foreign[:3])}); move them "
                          "or give a new folder")
+    if kind != "campaign":  # a campaign's folder is resumed in place, never replaced
+        why = _not_replaceable(resolved)
+        if why is not None:
+            raise InputError(f"--out {out}: an earlier output that cannot be replaced: {why}; give a new folder")
     return resolved
 
 
@@ -104,13 +132,13 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
     """Yield a new hidden sibling of ``out`` to fill with an output of ``kind``. On success a manifest is added,
     the old ``out`` (if any) renamed aside, the staging folder renamed to ``out`` and the old one deleted, with
     Ctrl-C and SIGTERM ignored from the first rename on; on any error (Ctrl-C included) the staging folder, and any parent
-    folder made for it, is deleted and ``out`` is untouched. Checks ``out`` first (:func:`check_output_directory`)
+    folder made for it, is deleted and ``out`` is untouched (put back if it was renamed aside). Checks ``out`` first (:func:`check_output_directory`)
     and fails with an :class:`InputError` when its folder is not writable, before the caller does any work."""
     out = check_output_directory(out, kind)
     made = [p for p in (out.parent, *out.parent.parents) if not p.exists()]
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}-new-", dir=out.parent))
+        staging = Path(tempfile.mkdtemp(prefix=f"{PARTIAL}new-{out.name[:64]}-", dir=out.parent))
     except OSError as exc:
         _remove_empty(made)
         raise InputError(f"--out {out}: cannot write in {out.parent} ({exc.strerror or exc})") from exc
@@ -123,10 +151,15 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
         os.umask(umask)
         os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary folder
         with interrupts.held():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}-old-", dir=out.parent)) if out.exists() else None
+            old = out.with_name(f"{PARTIAL}old-{out.name[:64]}-{uuid.uuid4().hex[:8]}") if out.exists() else None
             if old is not None:
-                os.replace(out, old / out.name)
-            os.replace(staging, out)
+                os.replace(out, old)  # in the same folder: nothing to undo if it fails
+            try:
+                os.replace(staging, out)
+            except OSError:
+                if old is not None:
+                    os.replace(old, out)  # the earlier output back in place
+                raise
             swapped = True
             interrupts.commit()
             if old is not None:
@@ -141,9 +174,41 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
             _remove_empty(made)
 
 
+@contextmanager
+def grown_directory(out: Path, kind: str) -> Iterator[Path]:
+    """``out`` as an output of ``kind`` grown in place (a campaign's, which the same command resumes): checked
+    (:func:`check_output_directory`), made with its manifest when new. Each file written into it is listed with
+    :func:`register_file` before it is renamed into place. On any error (Ctrl-C included) a folder made here that
+    holds none of aeroarm's files yet is removed again, with any parent folder made for it."""
+    out = check_output_directory(out, kind)
+    made = [p for p in (out, *out.parents) if not p.exists()]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        if _manifest(out) is None:
+            _write_manifest(out, {"kind": kind, "entries": [], "files": []})
+    except OSError as exc:
+        _remove_empty(made)
+        raise InputError(f"--out {out}: cannot write in {out.parent} ({exc.strerror or exc})") from exc
+    try:
+        yield out
+    except BaseException:
+        if made and not _files(out):
+            (out / MANIFEST).unlink(missing_ok=True)
+            _remove_empty(made)
+        raise
+
+
+def _write_manifest(folder: Path, manifest: dict) -> None:
+    """The manifest of ``folder``, written beside and renamed into place."""
+    staging = folder / f"{PARTIAL}{MANIFEST}"
+    staging.write_text(json.dumps(manifest))
+    os.replace(staging, folder / MANIFEST)
+
+
 def register_file(path: Path) -> None:
-    """List ``path`` (a file just written, e.g. a run's video) in the manifest of the aeroarm output it sits in,
-    if any, so that the output stays replaceable; the manifest is rewritten by a rename."""
+    """List ``path`` (a file written or about to be renamed into place, e.g. a run's video) in the manifest of the
+    aeroarm output it sits in, if any, so that the output stays replaceable; the manifest is rewritten by a
+    rename."""
     path = path.resolve()
     folder = next((p for p in path.parents if _manifest(p) is not None), None)
     if folder is None:
@@ -155,9 +220,7 @@ def register_file(path: Path) -> None:
     manifest["files"] = sorted([*manifest["files"], relative])
     top = relative.split("/")[0]
     manifest["entries"] = sorted({*manifest["entries"], top})
-    staging = folder / f"{MANIFEST}.new"
-    staging.write_text(json.dumps(manifest))
-    os.replace(staging, folder / MANIFEST)
+    _write_manifest(folder, manifest)
 
 
 def _remove_empty(folders: list[Path]) -> None:
