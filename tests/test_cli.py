@@ -9,7 +9,6 @@ import sys
 from pathlib import Path
 
 import pytest
-import yaml
 
 from aeroarm.robot.loader import robot_path
 
@@ -36,122 +35,10 @@ def robot_copy(tmp_path: Path) -> Path:
     return tmp_path
 
 
-def edit_airframe(folder: Path, **changes) -> Path:
-    path = folder / "airframe.yaml"
-    data = yaml.safe_load(path.read_text())
-    data.update(changes)
-    path.write_text(yaml.safe_dump(data))
-    return path
-
-
 def test_user_robot_directory_is_accepted(robot_copy: Path) -> None:
     result = run_cli("model", "check", str(robot_copy), "--states", "5")
     assert result.returncode == 0, result.stderr
     assert "agreement: ok" in result.stdout
-
-
-@pytest.mark.parametrize(
-    ("changes", "expected"),
-    [
-        ({"end_effector": "gripper"}, "end_effector"),
-        ({"colour": "red"}, "colour: unknown key"),
-        ({"thrust_range": [-1.0, 15.0]}, "thrust_range"),
-        ({"thrust_range": [5.0, 5.0]}, "thrust_range"),
-        ({"rotors": [{"position": [x, 0.0, 0.0], "spin": s} for x, s in
-                     [(0.2, "ccw"), (-0.2, "ccw"), (0.1, "cw"), (-0.1, "cw")]]}, "rotors"),
-        ({"urdf": "missing.urdf"}, "missing.urdf: file not found"),
-        ({"home_posture": [0.0, float("nan"), -0.5, 0.0, -0.3]}, "home_posture"),
-        ({"joint_damping": float("nan")}, "joint_damping"),
-        ({"joint_damping": {"elbow": float("inf")}}, "joint_damping"),
-        ({"motor_time_constant": float("inf")}, "motor_time_constant"),
-        ({"yaw_moment_coefficient": float("nan")}, "yaw_moment_coefficient"),
-        ({"rotors": [{"position": [0.2, float("nan"), 0.0], "spin": "ccw"}] * 4}, "rotors"),
-    ],
-)
-def test_bad_robot_input_gives_one_line_error_and_exit_2(robot_copy: Path, changes: dict, expected: str) -> None:
-    path = edit_airframe(robot_copy, **changes)
-    result = run_cli("model", "check", str(path))
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    assert "Traceback" not in result.stderr
-    assert expected in lines[0]
-    assert "airframe.yaml" in lines[0] or "missing.urdf" in lines[0]
-
-
-def test_missing_file_exit_2(tmp_path: Path) -> None:
-    result = run_cli("model", "check", str(tmp_path / "nothing.yaml"))
-    assert result.returncode == 2
-    assert result.stderr.strip().count("\n") == 0 and "nothing.yaml: file not found" in result.stderr
-
-
-@pytest.mark.parametrize(
-    ("override", "field"),
-    [
-        ("controller.gains.kp_base=[1, 2]", "controller.gains.kp_base"),
-        ("controller.weights.ee=[-1, 1, 1]", "controller.weights.ee"),
-        ("controller.solver=osqp", "controller.solver"),
-        ("controller.regularisation.weight_joints=0", "controller.regularisation.weight_joints"),
-        ("duration_s=-1", "duration_s"),
-        ("controller.gain=3", "controller.gain: unknown key"),
-        ("duration_s=long", "duration_s"),
-        ("controller.profile=fast", "controller.profile"),
-        ("reference.end_effector.segments.0.target=[0.5, 0, -0.1]",
-         "reference.end_effector.segments.0.target = [0.5, 0.0, -0.1] m (base frame) is not reachable"),
-        ("reference.end_effector.start=[0.0, 0.0, 0.0]", "reference.end_effector.start"),
-        ("reference.yaw.segments.0.t_end=-1", "reference.yaw.segments.0.t_end"),
-        ("reference.base.segments=[{target: [0, 0, 2], t_start: 2, t_end: 1}]", "reference.base.segments.0"),
-        ("sensing.imu.gyroscope.noise_density=-1", "sensing.imu.gyroscope.noise_density"),
-        ("sensing.gnss.horizontal_position_accuracy=-0.02", "sensing.gnss.horizontal_position_accuracy"),
-        ("sensing.imu.rate_hz=0", "sensing.imu.rate_hz"),
-        ("sensing.gnss.rate_hz=0", "sensing.gnss.rate_hz"),
-        ("sensing.gnss.rate_hz=30", "sensing.gnss.rate_hz (30.0 Hz) must divide imu.rate_hz"),
-        ("sensing.imu.rate_hz=300", "sensing.imu.rate_hz (300.0 Hz) and control_rate_hz"),
-        ("sensing.estimator.k_R=20", "sensing.estimator.k_R"),
-        ("sensing.encoder.bits=0", "sensing.encoder.bits"),
-        ("sensing.controller_input=both", "sensing.controller_input"),
-        ("seed=-1", "seed"),
-        ("duration_s=.inf", "duration_s"),
-        ("initial.yaw=.nan", "initial.yaw"),
-        ("initial.joints=[0, 0]", "initial.joints"),
-        ("controller.joint_limits.margin_rad=3", "controller.joint_limits.margin_rad"),
-        ("rates.physics_hz=1e300", "rates.physics_hz"),
-        ("rates.physics_hz=200000", "rates.physics_hz (200000.0 Hz) is more than 100 physics steps per tick"),
-        ("rates.control_hz=.nan", "rates.control_hz"),
-        ("sensing.imu.rate_hz=.inf", "sensing.imu.rate_hz"),
-        ("sensing.gnss.velocity_accuracy=.nan", "sensing.gnss.velocity_accuracy"),
-        ("sensing.imu.accelerometer.noise_density=.inf", "sensing.imu.accelerometer.noise_density"),
-        ("sensing.joint_velocity_filter.time_constant_s=.nan", "sensing.joint_velocity_filter.time_constant_s"),
-        ("sensing.imu.mount_position=[0, .nan, 0]", "sensing.imu.mount_position"),
-        ("actuators.motor_time_constant=1e-9", "actuators.motor_time_constant = 1e-09 s is shorter than the physics"),
-        ("actuators.motor_time_constant=.inf", "actuators.motor_time_constant"),
-        ("actuators.thrust_range=[0, 5]", "actuators.thrust_range = [0, 5] N cannot hover"),
-        ("name=../../x", "name"),
-        ("name=/abs/path", "name"),
-        ("health.lost_after_s=0", "health.lost_after_s"),
-        ("health.warn_ee_error_m=0.5", "warn_ee_error_m (0.5 m) must not exceed lost_ee_error_m"),
-        ("health.hover_margin=.nan", "health.hover_margin"),
-        ("duration_s=0.001", "duration_s (0.001 s) is shorter than one control period"),
-        ("controller.thrust_direction_min_norm=100", "controller.thrust_direction_min_norm"),
-        ("duration_s=true", "duration_s"),
-        ("duration_s='20'", "duration_s"),
-        ("seed=18446744073709551616", "seed"),
-        ("sensing.encoder.bits=2000", "sensing.encoder.bits"),
-        ("controller.weights.base=[1e50, 1, 1]", "controller.weights.base"),
-        ("controller.joint_limits.barrier_gain=1000", "controller.joint_limits.barrier_gain (1000.0 1/s) times"),
-        ("initial.base_position=[1e300, 0, 0]", "initial.base_position"),
-        ("initial.yaw=3.0", "initial.yaw: the run starts"),
-        ("reference.base.segments=[{target: [0, 0, -5], t_start: 1, t_end: 1.5}]",
-         "reference.base: at t = 1.01 s the base reference needs the thrust tilted 180.0 deg"),
-    ],
-)
-def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:
-    out = tmp_path / "run"
-    result = run_cli("run", "s3-sensing", "--set", override, "--out", str(out))
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and field in lines[0] and "Traceback" not in result.stderr
-    assert not out.exists()
 
 
 def test_run_writes_outputs_and_json(tmp_path: Path) -> None:

@@ -46,40 +46,6 @@ def edit_urdf(folder: Path, old: str, new: str) -> None:
     urdf.write_text(text.replace(old, new, 1))
 
 
-SECOND_PARENT = ('<joint name="extra" type="revolute"><parent link="base_link"/><child link="link2"/>'
-                 '<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="5" velocity="10"/></joint>\n  <link name="link1">')
-LOOP = ('<joint name="loop" type="revolute"><parent link="link5"/><child link="link2"/><axis xyz="0 1 0"/>'
-        '<limit lower="-1" upper="1" effort="5" velocity="10"/></joint>\n  <link name="end_effector"/>')
-
-
-@pytest.mark.parametrize(
-    ("old", "new", "expected"),
-    [
-        ('<mass value="0.15"/>', '<mass value="nan"/>', "link 'link2'/mass: attribute 'value' must be a finite number"),
-        ('izz="3.0e-05"', 'izz="inf"', "link 'link2'/inertia: attribute 'izz' must be a finite number"),
-        ('<origin xyz="0 0 -0.15" rpy="0 0 0"/>', '<origin xyz="0 zero -0.15" rpy="0 0 0"/>', "origin xyz"),
-        ('<link name="link1">', SECOND_PARENT, "link 'link2' is the child of two joints ('extra' and 'shoulder')"),
-        ('<link name="end_effector"/>', LOOP, "the URDF must be a tree (no kinematic loops)"),
-        ('<link name="end_effector"/>', '<link name="end_effector"/><link name="link3"/>', "'link3' is empty or used"),
-        ('effort="5" velocity="10"', 'effort="5" velocity="-10"', "limit velocity: must be positive"),
-        ('<origin xyz="0 0 -0.15" rpy="0 0 0"/>', '<origin xyz="0 0 -1e300" rpy="0 0 0"/>', "magnitude at most 1e+09"),
-        ('<mass value="0.08"/>', '<mass value="1e-300"/>', "MuJoCo cannot simulate this robot"),
-    ],
-)
-def test_bad_urdf_is_one_line_naming_file_and_field(robot_copy: Path, old: str, new: str, expected: str) -> None:
-    edit_urdf(robot_copy, old, new)
-    line = assert_one_line_error(run_cli("model", "check", str(robot_copy)), expected)
-    assert "robot.urdf" in line or "airframe.yaml" in line  # MuJoCo's verdicts name the robot by its airframe
-
-
-def test_robot_without_actuated_joints_is_rejected(robot_copy: Path) -> None:
-    urdf = robot_copy / "robot.urdf"
-    urdf.write_text(urdf.read_text().replace('type="revolute"', 'type="fixed"'))
-    airframe = robot_copy / "airframe.yaml"
-    airframe.write_text(airframe.read_text().replace("home_posture: [0.0, -0.6, -0.5, 0.0, -0.3]", "home_posture: []"))
-    assert_one_line_error(run_cli("model", "check", str(robot_copy)), "no revolute or continuous joint")
-
-
 def test_one_joint_arm_checks_and_flies(robot_copy: Path, tmp_path: Path) -> None:
     """A turret alone: the model agrees with the plant, and a run with the end effector held at home is ok."""
     urdf = robot_copy / "robot.urdf"
@@ -95,38 +61,6 @@ def test_one_joint_arm_checks_and_flies(robot_copy: Path, tmp_path: Path) -> Non
                      "--set", "duration_s=1", "--out", str(tmp_path / "run"), "--json")
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout.strip().splitlines()[-1])["status"] == "ok"
-
-
-@pytest.mark.parametrize("states", ["0", "-5", "many"])
-def test_model_check_needs_at_least_one_state(states: str) -> None:
-    assert_one_line_error(run_cli("model", "check", "--states", states), "--states", "positive integer")
-
-
-def test_model_check_seed_is_a_non_negative_integer() -> None:
-    assert_one_line_error(run_cli("model", "check", "--seed", "-5"), "--seed", "an integer from 0")
-
-
-def test_airframe_that_is_not_utf8_or_whose_end_effector_no_joint_moves(robot_copy: Path) -> None:
-    airframe = robot_copy / "airframe.yaml"
-    text = airframe.read_text()
-    airframe.write_bytes(text.encode() + b"\n# \xff\xfe\n")
-    assert_one_line_error(run_cli("model", "check", str(robot_copy)), "airframe.yaml", "cannot be read as UTF-8")
-    airframe.write_text(text.replace("end_effector: end_effector", "end_effector: tool"))
-    edit_urdf(robot_copy, '<link name="end_effector"/>', '<link name="end_effector"/><link name="tool"/><joint '
-              'name="tool_mount" type="fixed"><parent link="base_link"/><child link="tool"/></joint>')
-    assert_one_line_error(run_cli("model", "check", str(robot_copy)), "no actuated joint moves 'tool'")
-
-
-@pytest.mark.parametrize(("out", "expected"), [("", "--out: expected a folder path"),
-                                               ("x" * 300, "cannot be used (File name too long)")])
-def test_unusable_out_paths_are_one_line(out: str, expected: str, tmp_path: Path) -> None:
-    assert_one_line_error(run_cli("run", "s1-setpoint", "--out", out, cwd=tmp_path), expected)
-    assert list(tmp_path.iterdir()) == []
-
-
-def test_absurdly_nested_input_is_one_line(tmp_path: Path) -> None:
-    deep = "[" * 3000 + "]" * 3000
-    assert_one_line_error(run_cli("run", "s1-setpoint", "--set", f"duration_s={deep}", cwd=tmp_path), "nested")
 
 
 @pytest.fixture(scope="module")
@@ -215,7 +149,7 @@ def test_sigterm_is_one_line_exit_143_and_leaves_nothing(tmp_path: Path) -> None
     process = subprocess.Popen([sys.executable, "-m", "aeroarm", "run", "s2-tracking", "--out", str(tmp_path / "run")],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120.0
-    while not list(tmp_path.glob(".run-new-*/log.h5")) and time.monotonic() < deadline:
+    while not list(tmp_path.glob(".aeroarm-partial-new-run-*/log.h5")) and time.monotonic() < deadline:
         time.sleep(0.05)
     process.terminate()
     _, stderr = process.communicate(timeout=60)
@@ -231,7 +165,7 @@ def test_ctrl_c_is_one_line_exit_130_and_keeps_the_earlier_output(finished_run: 
     process = subprocess.Popen([sys.executable, "-m", "aeroarm", "run", "s2-tracking", "--out", str(out)],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120.0
-    while not list(tmp_path.glob(".run-new-*/log.h5")) and time.monotonic() < deadline:  # simulating
+    while not list(tmp_path.glob(".aeroarm-partial-new-run-*/log.h5")) and time.monotonic() < deadline:  # simulating
         time.sleep(0.05)
     time.sleep(0.5)
     process.send_signal(signal.SIGINT)

@@ -1,0 +1,124 @@
+"""`aeroarm run` against hostile input: each case one line, exit 2, nothing written (:mod:`hostile`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hostile import Case, cases, check_case
+
+
+def bad_set(override: str, words: str, named: bool = True) -> Case:
+    """``run s3-sensing --set OVERRIDE``: the error names the ``--set`` it comes from and then ``words`` (a field),
+    or, for a pre-flight verdict on the resolved scenario (``named=False``), starts with ``words``."""
+    return Case(f"set {override}", ("run", "s3-sensing", "--set", override, "--out", "{tmp}/run"),
+                f"--set {override}: {words}" if named else words)
+
+
+def write(name: str, text: str | bytes):
+    """A setup that writes ``name`` in the case's folder."""
+
+    def setup(tmp: Path) -> None:
+        (tmp / name).write_bytes(text if isinstance(text, bytes) else text.encode())
+
+    return setup
+
+
+CASES = [
+    bad_set('controller.gains.kp_base=[1, 2]', 'controller.gains.kp_base'),
+    bad_set('controller.weights.ee=[-1, 1, 1]', 'controller.weights.ee'),
+    bad_set('controller.solver=osqp', 'controller.solver'),
+    bad_set('controller.regularisation.weight_joints=0', 'controller.regularisation.weight_joints'),
+    bad_set('duration_s=-1', 'duration_s'),
+    bad_set('controller.gain=3', 'controller.gain: unknown key'),
+    bad_set('duration_s=long', 'duration_s'),
+    bad_set('controller.profile=fast', 'controller.profile'),
+    bad_set('reference.end_effector.segments.0.target=[0.5, 0, -0.1]', 'reference.end_effector.segments.0.target = [0.5, 0.0, -0.1] m (base frame) is not reachable', named=False),
+    bad_set('reference.end_effector.start=[0.0, 0.0, 0.0]', 'reference.end_effector.start', named=False),
+    bad_set('reference.yaw.segments.0.t_end=-1', 'reference.yaw.segments.0.t_end'),
+    bad_set('reference.base.segments=[{target: [0, 0, 2], t_start: 2, t_end: 1}]', 'reference.base.segments.0'),
+    bad_set('sensing.imu.gyroscope.noise_density=-1', 'sensing.imu.gyroscope.noise_density'),
+    bad_set('sensing.gnss.horizontal_position_accuracy=-0.02', 'sensing.gnss.horizontal_position_accuracy'),
+    bad_set('sensing.imu.rate_hz=0', 'sensing.imu.rate_hz'),
+    bad_set('sensing.gnss.rate_hz=0', 'sensing.gnss.rate_hz'),
+    bad_set('sensing.gnss.rate_hz=30', 'sensing.gnss.rate_hz (30.0 Hz) must divide imu.rate_hz'),
+    bad_set('sensing.imu.rate_hz=300', 'sensing.imu.rate_hz (300.0 Hz) and control_rate_hz'),
+    bad_set('sensing.estimator.k_R=20', 'sensing.estimator.k_R'),
+    bad_set('sensing.encoder.bits=0', 'sensing.encoder.bits'),
+    bad_set('sensing.controller_input=both', 'sensing.controller_input'),
+    bad_set('seed=-1', 'seed'),
+    bad_set('duration_s=.inf', 'duration_s'),
+    bad_set('initial.yaw=.nan', 'initial.yaw'),
+    bad_set('initial.joints=[0, 0]', 'initial.joints', named=False),
+    bad_set('controller.joint_limits.margin_rad=3', 'controller.joint_limits.margin_rad', named=False),
+    bad_set('rates.physics_hz=1e300', 'rates.physics_hz'),
+    bad_set('rates.physics_hz=200000', 'rates.physics_hz (200000.0 Hz) is more than 100 physics steps per tick'),
+    bad_set('rates.control_hz=.nan', 'rates.control_hz'),
+    bad_set('sensing.imu.rate_hz=.inf', 'sensing.imu.rate_hz'),
+    bad_set('sensing.gnss.velocity_accuracy=.nan', 'sensing.gnss.velocity_accuracy'),
+    bad_set('sensing.imu.accelerometer.noise_density=.inf', 'sensing.imu.accelerometer.noise_density'),
+    bad_set('sensing.joint_velocity_filter.time_constant_s=.nan', 'sensing.joint_velocity_filter.time_constant_s'),
+    bad_set('sensing.imu.mount_position=[0, .nan, 0]', 'sensing.imu.mount_position'),
+    bad_set('actuators.motor_time_constant=1e-9', 'actuators.motor_time_constant = 1e-09 s is shorter than the physics', named=False),
+    bad_set('actuators.motor_time_constant=.inf', 'actuators.motor_time_constant'),
+    bad_set('actuators.thrust_range=[0, 5]', 'actuators.thrust_range = [0, 5] N cannot hover', named=False),
+    bad_set('name=../../x', 'name'),
+    bad_set('name=/abs/path', 'name'),
+    bad_set('health.lost_after_s=0', 'health.lost_after_s'),
+    bad_set('health.warn_ee_error_m=0.5', 'health: warn_ee_error_m (0.5 m) must not exceed lost_ee_error_m'),
+    bad_set('health.hover_margin=.nan', 'health.hover_margin'),
+    bad_set('duration_s=0.001', 'duration_s (0.001 s) is shorter than one control period'),
+    bad_set('controller.thrust_direction_min_norm=100', 'controller.thrust_direction_min_norm'),
+    bad_set('duration_s=true', 'duration_s'),
+    bad_set("duration_s='20'", 'duration_s'),
+    bad_set('seed=18446744073709551616', 'seed'),
+    bad_set('sensing.encoder.bits=2000', 'sensing.encoder.bits'),
+    bad_set('controller.weights.base=[1e50, 1, 1]', 'controller.weights.base'),
+    bad_set('controller.joint_limits.barrier_gain=1000', 'controller.joint_limits.barrier_gain (1000.0 1/s) times'),
+    bad_set('initial.base_position=[1e300, 0, 0]', 'initial.base_position'),
+    bad_set('initial.yaw=3.0', 'initial.yaw: the run starts', named=False),
+    bad_set('reference.base.segments=[{target: [0, 0, -5], t_start: 1, t_end: 1.5}]', 'reference.base: at t = 1.01 s the base reference needs the thrust tilted 180.0 deg', named=False),
+    bad_set("disturbances=[{type: payload, mass: 0.1, known_to_controller: 'yes'}]",
+            "disturbances.0.known_to_controller: Input should be a valid boolean"),
+    bad_set("disturbances=[{type: payload, mass: 0.1, offset: [1e6, 0, 0]}]", "disturbances.0.offset"),
+    bad_set("disturbances=[{type: rotor_fault, rotor: 1, efficiency: 1.5}]", "disturbances.0.efficiency"),
+    bad_set("controller.type=mpc", "controller.type: unknown type 'mpc'"),
+    bad_set("reference.end_effector.start=[1, x, 2]", "reference.end_effector.start.1: Input should be a valid number"),
+    bad_set("robot=nowhere/airframe.yaml", "{tmp}/nowhere/airframe.yaml: file not found", named=False),
+    Case("unknown scenario", ("run", "s99-nothing"), "s99-nothing: no such scenario file"),
+    Case("set without =", ("run", "s1-setpoint", "--set", "duration_s"), "--set duration_s: expected key=value"),
+    Case("set an index of a default", ("run", "s1-setpoint", "--set", "disturbances.0.mass=1"),
+         "--set disturbances.0.mass: 'disturbances' is not a list in the scenario file"),
+    Case("nested thousands deep", ("run", "s1-setpoint", "--set", "duration_s=" + "[" * 3000 + "]" * 3000),
+         "s1-setpoint: nested too deeply"),
+    Case("seed not a number", ("run", "s1-setpoint", "--seed", "x"), "aeroarm run: argument --seed"),
+    Case("negative seed", ("run", "s1-setpoint", "--seed", "-1"), "aeroarm run: argument --seed"),
+    Case("no scenario", ("run",), "aeroarm run: the following arguments are required: scenario"),
+    Case("empty out", ("run", "s1-setpoint", "--out", ""), "--out: expected a folder path"),
+    Case("out is the current folder", ("run", "s1-setpoint", "--out", "."), "--out .: is the current directory"),
+    Case("out is a file", ("run", "s1-setpoint", "--out", "notes.txt"), "--out notes.txt: exists and is not a directory",
+         setup=write("notes.txt", "mine")),
+    Case("out under a file", ("run", "s1-setpoint", "--out", "notes.txt/run"), "--out notes.txt/run: ",
+         setup=write("notes.txt", "mine")),
+    Case("out is a user's folder", ("run", "s1-setpoint", "--out", "{tmp}"), "--out ",
+         setup=write("thesis.tex", "mine")),
+    Case("out is another kind of output", ("run", "s1-setpoint", "--out", "{run}/csv"),
+         "--out {run}/csv: is an aeroarm export output, which a run does not replace", setup=None),
+    Case("out name too long", ("run", "s1-setpoint", "--out", "x" * 300), "--out " + "x" * 300 + ": cannot be used"),
+    Case("scenario file not UTF-8", ("run", "bad.yaml"), "bad.yaml: cannot be read as UTF-8",
+         setup=write("bad.yaml", b"name: x\n# \xff\xfe\n")),
+    Case("scenario file not YAML", ("run", "bad.yaml"), "bad.yaml: not valid YAML", setup=write("bad.yaml", "a: [")),
+    Case("scenario file not a mapping", ("run", "bad.yaml"), "bad.yaml: expected a mapping",
+         setup=write("bad.yaml", "- 1")),
+    Case("scenario extends itself", ("run", "loop.yaml"), "loop.yaml: extends: circular chain",
+         setup=write("loop.yaml", "extends: loop.yaml\nname: loop\n")),
+    Case("scenario extends nothing", ("run", "child.yaml"), "child.yaml: extends: missing.yaml: no such scenario file",
+         setup=write("child.yaml", "extends: missing.yaml\n")),
+]
+
+
+@cases(CASES)
+def test_run_refuses(case: Case, tmp_path: Path, short_run: Path, capsys: pytest.CaptureFixture[str],
+                     monkeypatch: pytest.MonkeyPatch) -> None:
+    check_case(case, tmp_path, short_run, capsys, monkeypatch)
