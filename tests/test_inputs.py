@@ -145,6 +145,27 @@ def test_out_in_a_read_only_folder_fails_before_simulating(tmp_path: Path) -> No
     assert list(locked.iterdir()) == []
 
 
+@pytest.mark.parametrize("locked", ["figures", "."])
+def test_an_output_that_cannot_be_replaced_is_refused_before_simulating(finished_run: Path, tmp_path: Path,
+                                                                        locked: str) -> None:
+    """A read-only folder inside the earlier output (its files could not be deleted) or the folder holding it (it
+    could not be moved aside): exit 2 before the run, the earlier output as it was, nothing left beside it."""
+    prefix = _without_root_override()
+    holder = tmp_path / "holder"
+    out = holder / "run"
+    shutil.copytree(finished_run, out)
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    folder = holder if locked == "." else out / locked
+    folder.chmod(0o555)
+    try:
+        result = run_cli("run", "s2-tracking", "--out", str(out), prefix=prefix)
+    finally:
+        folder.chmod(0o755)
+    assert_one_line_error(result, f"--out {out}: an earlier output that cannot be replaced", "is not writable")
+    assert {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert [p.name for p in holder.iterdir()] == ["run"]
+
+
 def test_sigterm_is_one_line_exit_143_and_leaves_nothing(tmp_path: Path) -> None:
     process = subprocess.Popen([sys.executable, "-m", "aeroarm", "run", "s2-tracking", "--out", str(tmp_path / "run")],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
