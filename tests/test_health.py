@@ -18,7 +18,7 @@ from aeroarm.errors import InputError
 from aeroarm.io.log import read_log
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.model.inverse_kinematics import closest_configuration
-from aeroarm.plant.mujoco_plant import MujocoPlant
+from aeroarm.plant.mujoco_plant import MujocoPlant, warnings_reported
 from aeroarm.reference.tasks import yaw_vector
 from aeroarm.robot.loader import robot_path
 from aeroarm.sim.health import HealthConfig, TrackingMonitor, error_warning, saturation_warning
@@ -101,7 +101,8 @@ def test_mujoco_instability_is_detected_not_reset(robot) -> None:
     plant.reset(state)
     assert plant.instability() is None
     plant.data.qvel[7] = 1e12
-    after = plant.step(np.full(4, 5.0), np.zeros(5))
+    with warnings_reported():  # as a run does: MuJoCo neither prints it nor writes MUJOCO_LOG.TXT
+        after = plant.step(np.full(4, 5.0), np.zeros(5))
     assert "DOF" in plant.instability()  # MuJoCo's own message, e.g. "Nan, Inf or huge value in QVEL at DOF 7"
     assert not np.allclose(np.nan_to_num(after.robot.position), 0.0)  # not reset to the origin
 

@@ -17,10 +17,18 @@ from numpy.typing import ArrayLike, NDArray
 GRAVITY: float = 9.81
 """Gravitational acceleration [m/s^2] (9.81 as the paper's MATLAB sensor models)."""
 
-E1 = np.array([1.0, 0.0, 0.0])
-E2 = np.array([0.0, 1.0, 0.0])
-E3 = np.array([0.0, 0.0, 1.0])
-_I3 = np.eye(3)
+
+
+def constant(array: np.ndarray) -> np.ndarray:
+    """``array`` made read-only: a module constant that an in-place operation cannot change for everyone."""
+    array.flags.writeable = False
+    return array
+
+
+E1 = constant(np.array([1.0, 0.0, 0.0]))
+E2 = constant(np.array([0.0, 1.0, 0.0]))
+E3 = constant(np.array([0.0, 0.0, 1.0]))
+_I3 = constant(np.eye(3))
 _I3.setflags(write=False)
 
 Vector = NDArray[np.float64]

@@ -7,12 +7,14 @@ from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
-from aeroarm.control.limits.joint_position import DEFAULT_MARGIN
 from aeroarm.conventions import GRAVITY
 from aeroarm.schema import Flag, Real
 from aeroarm.tree import deep_merge, parse_yaml
 
 PROFILES = ("paper", "tuned")
+DEFAULT_MARGIN: float = 0.0262
+"""Default margin on q_min/q_max [rad], the one default for every controller: 1.5 deg rounded to 0.0262 rad (1-2
+deg recommended, docs/controller.md#margins-continuous-joints-and-conflicts)."""
 
 
 def _positive(values: tuple[float, ...]) -> tuple[float, ...]:

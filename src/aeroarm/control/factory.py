@@ -16,7 +16,8 @@ import numpy as np
 
 from aeroarm.control.config import ControllerConfig
 from aeroarm.control.controller import ActuatorLimits, Controller
-from aeroarm.control.geometric import GeometricConfig, GeometricController
+from aeroarm.control.geometric import GeometricController
+from aeroarm.control.geometric_config import GeometricConfig
 from aeroarm.control.integral import IntegralAction
 from aeroarm.control.limits import JointPositionLimit, JointTorqueLimit, Limit, ThrustLimit, UnderactuationLimit
 from aeroarm.control.qp import make_solver
@@ -33,17 +34,7 @@ from aeroarm.control.tasks import (
 from aeroarm.control.wbc import WholeBodyController
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.robot.description import RobotDescription
-from aeroarm.schema import tagged_union
 
-CONFIGS: dict[str, type] = {"wbc-qp": ControllerConfig, "wbc-unconstrained": ControllerConfig,
-                            "geometric": GeometricConfig}
-"""The configuration class of each ``controller.type``."""
-CONTROLLER_TYPES = tuple(CONFIGS)
-
-
-ControllerSpec = tagged_union(CONFIGS, default="wbc-qp")
-"""A scenario's ``controller`` section: the configuration of its ``type``. (The ``type=...`` tag is how
-pydantic names the branch in an error's location; :func:`aeroarm.errors.describe_validation_error` reads it.)"""
 
 
 def wbc_tasks(config: ControllerConfig, description: RobotDescription) -> list[Task]:

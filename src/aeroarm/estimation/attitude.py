@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from aeroarm.conventions import E3, GRAVITY, Matrix, Vector, so3_exp
+from aeroarm.conventions import E3, GRAVITY, Matrix, Vector, constant, so3_exp
 from aeroarm.estimation.gates import SampleGate, position_d2
 from aeroarm.estimation.position import PositionVelocityFilter
 from aeroarm.schema import Count, Real
@@ -35,7 +35,7 @@ ACCEL_NORM_GUARD: float = 1e-3
 """Below this norm [m/s^2] of a_m or a_I_hat the attitude innovation is skipped
 (docs/estimation.md#normalise-the-innovation)."""
 
-_BIAS_PROJECTION = np.diag([1.0, 1.0, 0.0])
+_BIAS_PROJECTION = constant(np.diag([1.0, 1.0, 0.0]))
 """Pi of (1b): freezes the body-z gyro bias, unobservable without a heading reference."""
 
 

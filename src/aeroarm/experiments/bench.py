@@ -31,7 +31,7 @@ from aeroarm.control.qp import QPProblem, QPSolution, QPSolver, daqp_rows
 from aeroarm.control.wbc import WholeBodyController
 from aeroarm.conventions import velocity_transform
 from aeroarm.model.dynamics import ControllerModel, pinocchio_configuration
-from aeroarm.plant.mujoco_plant import MujocoPlant
+from aeroarm.plant.mujoco_plant import MujocoPlant, warnings_reported
 from aeroarm.sim.runner import Setup, build, run
 from aeroarm.sim.scenario import Scenario, load_scenario
 from aeroarm.sim.sensing import SensingLoop
@@ -122,14 +122,15 @@ def _plant_replay(setup: Setup, scenario: Scenario, columns: Mapping[str, np.nda
     per_tick = scenario.physics_steps_per_tick
     spent = 0.0
     start = time.perf_counter()
-    for k, (thrusts, torques) in enumerate(zip(columns["thrusts"], columns["joint_torques"])):
-        if sensing is not None:
-            tick = time.perf_counter()
-            sensing.imu_tick(plant, truth.robot, k * scenario.control_period)
-            sensing.encoder_tick(truth.robot.q)
-            sensing.estimate()
-            spent += time.perf_counter() - tick
-        truth = plant.step(thrusts, torques, per_tick)
+    with warnings_reported():
+        for k, (thrusts, torques) in enumerate(zip(columns["thrusts"], columns["joint_torques"])):
+            if sensing is not None:
+                tick = time.perf_counter()
+                sensing.imu_tick(plant, truth.robot, k * scenario.control_period)
+                sensing.encoder_tick(truth.robot.q)
+                sensing.estimate()
+                spent += time.perf_counter() - tick
+            truth = plant.step(thrusts, torques, per_tick)
     return spent if sensing is not None else time.perf_counter() - start
 
 

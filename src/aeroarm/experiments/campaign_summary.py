@@ -17,16 +17,13 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import numpy as np
+import pyarrow as pa
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pyarrow as pa  # noqa: E402
-
-from aeroarm.experiments.campaign import TIMINGS  # noqa: E402
-from aeroarm.experiments.campaign_spec import CampaignRun, CampaignSpec  # noqa: E402
-from aeroarm.io.figures import STYLE  # noqa: E402
-from aeroarm.io.report import write_markdown_report  # noqa: E402
+from aeroarm.experiments.campaign import TIMINGS
+from aeroarm.experiments.campaign_spec import CampaignRun, CampaignSpec
+from aeroarm.io.figures import STYLE, new_figure
+from aeroarm.io.report import write_markdown_report
 
 ERRORS = {
     "base RMSE [mm]": ("metric.rmse_base_m", 1e3),
@@ -226,9 +223,10 @@ def _ranked_table(numeric: dict[str, np.ndarray], errors: dict[str, np.ndarray],
 
 
 def _ecdf_figure(path: Path, errors: dict[str, np.ndarray], groups: dict[str, np.ndarray]) -> None:
-    with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, len(RANKED), figsize=(3.2 * len(RANKED), 3.0))
-        for ax, label in zip(np.atleast_1d(axes), RANKED):
+    with matplotlib.rc_context(STYLE):
+        fig, axes = new_figure(1, len(RANKED), figsize=(3.2 * len(RANKED), 3.0))
+        axes = axes[0]
+        for ax, label in zip(axes, RANKED):
             for name, rows in groups.items():
                 v = np.sort(errors[label][rows & np.isfinite(errors[label])])
                 ax.step(v, np.arange(1, v.size + 1) / max(v.size, 1), where="post", label=name)
@@ -236,13 +234,12 @@ def _ecdf_figure(path: Path, errors: dict[str, np.ndarray], groups: dict[str, np
             if finite.size and finite.min() > 0 and finite.max() > 10 * finite.min():
                 ax.set_xscale("log")
             ax.set_xlabel(label)
-        np.atleast_1d(axes)[0].set_ylabel("fraction of runs")
+        axes[0].set_ylabel("fraction of runs")
         if len(groups) > 1:
-            np.atleast_1d(axes)[0].legend()
+            axes[0].legend()
         fig.suptitle("empirical CDFs of the errors")
         fig.tight_layout()
         fig.savefig(path)
-        plt.close(fig)
 
 
 def _parameter_figure(path: Path, numeric: dict[str, np.ndarray], worst: np.ndarray, failed: np.ndarray,
@@ -251,8 +248,8 @@ def _parameter_figure(path: Path, numeric: dict[str, np.ndarray], worst: np.ndar
     run was not ok, the share not ok (dashed, right axis)."""
     rows = math.ceil(len(numeric) / PANEL_COLUMNS)
     columns = min(len(numeric), PANEL_COLUMNS)
-    with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 2.4 * rows), squeeze=False)
+    with matplotlib.rc_context(STYLE):
+        fig, axes = new_figure(rows, columns, figsize=(3.2 * columns, 2.4 * rows))
         for ax, (name, x) in zip(axes.flat, numeric.items()):
             twin = ax.twinx() if failed.any() else None
             for k, (group, inside) in enumerate(groups.items()):
@@ -273,7 +270,6 @@ def _parameter_figure(path: Path, numeric: dict[str, np.ndarray], worst: np.ndar
         fig.suptitle(f"worst and median {WORST} per bin of each parameter" + (" and share not ok" if failed.any() else ""))
         fig.tight_layout()
         fig.savefig(path)
-        plt.close(fig)
 
 
 def _worst_runs(out: Path, campaign: str, table: pa.Table, runs: list[CampaignRun], base: str, status: list[str],

@@ -12,7 +12,7 @@ import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from aeroarm.control.factory import CONFIGS, CONTROLLER_TYPES
+from aeroarm.control.spec import CONFIGS, CONTROLLER_TYPES
 from aeroarm.errors import InputError
 from aeroarm.experiments.parallel import Job, run_jobs
 from aeroarm.io.figures import Window, write_comparison

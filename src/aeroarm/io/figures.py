@@ -1,4 +1,5 @@
-"""The paper's figure set from a run's arrays (matplotlib, Agg, PNG): tracking of base position, yaw and
+"""The paper's figure set from a run's arrays (matplotlib figures drawn on their own Agg canvas, PNG; pyplot and
+the user's backend are left alone, so a notebook keeps its own): tracking of base position, yaw and
 end effector (base frame), rotor thrusts, joint torques and joint angles with their limits dashed; with
 disturbances, each one's window shaded on every time axis and a figure of what the world applied.
 
@@ -11,31 +12,41 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from aeroarm.conventions import BASE_LINEAR, JOINTS, so3_log  # noqa: E402
-from aeroarm.robot.description import RobotDescription  # noqa: E402
+from aeroarm.conventions import BASE_LINEAR, JOINTS, so3_log
+from aeroarm.robot.description import RobotDescription
 
 POSITION_LABELS = ["x [m]", "y [m]", "z [m]"]
 MM_LABELS = ["x [mm]", "y [mm]", "z [mm]"]
 MAX_POINTS = 10_000
 STYLE = {"font.size": 9, "axes.grid": True, "grid.alpha": 0.3, "lines.linewidth": 1.2, "savefig.dpi": 150}
 
+
+
+def new_figure(rows: int, columns: int = 1, **subplots: object) -> tuple[Figure, np.ndarray]:
+    """A figure on its own Agg canvas and its axes (``rows`` x ``columns``, an array; ``figsize`` and the rest
+    of ``Figure.subplots``' options in ``subplots``): no pyplot state, no backend switch."""
+    figure = Figure(figsize=subplots.pop("figsize", None))
+    FigureCanvasAgg(figure)
+    return figure, figure.subplots(rows, columns, squeeze=False, **subplots)
+
+
 Window = tuple[str, float, float | None]
 """A disturbance's label, start and end [s] (None: until the end of the run)."""
 
 
-def shade(ax: plt.Axes, windows: Sequence[Window], end: float) -> None:
+def shade(ax: Axes, windows: Sequence[Window], end: float) -> None:
     """Shade each window on a time axis (labelled once, in the first panel's legend if it has one)."""
     for k, (label, start, stop) in enumerate(windows):
         ax.axvspan(start, end if stop is None else stop, color=f"C{(k + 5) % 10}", alpha=0.12, linewidth=0,
                    label=label)
 
 
-def plot_series(ax: plt.Axes, time: np.ndarray, values: np.ndarray, color: str, dashed: bool = False,
+def plot_series(ax: Axes, time: np.ndarray, values: np.ndarray, color: str, dashed: bool = False,
                 **line: object) -> None:
     """One series on ``ax``: a line through every sample, or, beyond ``MAX_POINTS`` samples, the band between the
     minimum and the maximum of each of MAX_POINTS / 2 buckets of consecutive samples, outlined in the line's
@@ -50,7 +61,7 @@ def plot_series(ax: plt.Axes, time: np.ndarray, values: np.ndarray, color: str, 
     blocks = np.concatenate([values[:whole].reshape(-1, size), values[n - size:][None, :]])  # last: the tail
     centres = np.concatenate([time[:whole].reshape(-1, size).mean(axis=1), time[-1:]])
     ax.fill_between(centres, blocks.min(axis=1), blocks.max(axis=1), color=color, linestyle=style,
-                    linewidth=line.pop("linewidth", plt.rcParams["lines.linewidth"]), **line)
+                    linewidth=line.pop("linewidth", matplotlib.rcParams["lines.linewidth"]), **line)
 
 
 def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], reference: np.ndarray | None, title: str,
@@ -60,7 +71,7 @@ def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], refer
     bounds (when given) dashed grey, and the disturbance windows shaded."""
     first = next(iter(series.values())).reshape(len(time), -1)
     n = first.shape[1]
-    fig, axes = plt.subplots(n, 1, figsize=(6.4, 1.2 + 1.35 * n), sharex=True, squeeze=False)
+    fig, axes = new_figure(n, 1, figsize=(6.4, 1.2 + 1.35 * n), sharex=True)
     for i, ax in enumerate(axes[:, 0]):
         if reference is not None:
             plot_series(ax, time, scale * reference.reshape(len(time), -1)[:, i], "k", dashed=True, label="reference")
@@ -79,7 +90,6 @@ def _tracking(path: Path, time: np.ndarray, series: dict[str, np.ndarray], refer
     axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
 
 
 def yaw_of_log(arrays: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -90,7 +100,8 @@ def yaw_of_log(arrays: Mapping[str, np.ndarray]) -> np.ndarray:
 
 def _with_limits(path: Path, time: np.ndarray, values: np.ndarray, low: np.ndarray, high: np.ndarray,
                  title: str, ylabel: str, labels: list[str], windows: Sequence[Window] = ()) -> None:
-    fig, ax = plt.subplots(figsize=(6.4, 3.9))
+    fig, axes = new_figure(1, figsize=(6.4, 3.9))
+    ax = axes[0, 0]
     shade(ax, windows, float(time[-1]))
     for i in range(values.shape[1]):
         plot_series(ax, time, values[:, i], f"C{i}", label=labels[i])
@@ -108,7 +119,6 @@ def _with_limits(path: Path, time: np.ndarray, values: np.ndarray, low: np.ndarr
               frameon=False)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
 
 
 def _disturbances(path: Path, arrays: Mapping[str, np.ndarray], windows: Sequence[Window]) -> None:
@@ -124,7 +134,7 @@ def _disturbances(path: Path, arrays: Mapping[str, np.ndarray], windows: Sequenc
                   ("payload [kg]", arrays["payload_mass"][:, None], ["mass"], 0.0)]
     panels = [(ylabel, values, labels) for ylabel, values, labels, nominal in candidates
               if np.any(values != nominal)] or [candidates[0][:3]]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 1.3 + 1.6 * len(panels)), sharex=True, squeeze=False)
+    fig, axes = new_figure(len(panels), 1, figsize=(8.0, 1.3 + 1.6 * len(panels)), sharex=True)
     axes = axes[:, 0]
     for ax, (ylabel, values, labels) in zip(axes, panels):
         for i, label in enumerate(labels):
@@ -136,7 +146,6 @@ def _disturbances(path: Path, arrays: Mapping[str, np.ndarray], windows: Sequenc
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
 
 
 def _estimation_errors(path: Path, arrays: Mapping[str, np.ndarray], joints: list[str]) -> None:
@@ -154,7 +163,8 @@ def _estimation_errors(path: Path, arrays: Mapping[str, np.ndarray], joints: lis
         ("joint velocity [rad/s]", velocity_error[:, JOINTS],
          [f"{name} (angle rms {1e3 * rms:.2f} mrad)" for name, rms in zip(joints, angle_rms)]),
     ]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 7.6), sharex=True)
+    fig, axes = new_figure(len(panels), 1, figsize=(8.0, 7.6), sharex=True)
+    axes = axes[:, 0]
     for ax, (ylabel, values, labels) in zip(axes, panels):
         for i, label in enumerate(labels):
             plot_series(ax, t, values[:, i], f"C{i}", label=label, linewidth=0.7, alpha=0.8)
@@ -164,7 +174,6 @@ def _estimation_errors(path: Path, arrays: Mapping[str, np.ndarray], joints: lis
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
 
 
 def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotDescription,
@@ -178,7 +187,7 @@ def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotD
     paths = {name: out_dir / f"{name}.png" for name in
              ("base_position", "yaw", "end_effector", "rotor_thrusts", "joint_torques", "joint_angles")}
     joints = list(robot.joint_names)
-    with plt.rc_context(STYLE):
+    with matplotlib.rc_context(STYLE):
         _tracking(paths["base_position"], t, {"actual": arrays["base_position"]}, arrays["ref_base_position"],
                   "Base position (world)", POSITION_LABELS, windows=windows)
         _tracking(paths["yaw"], t, {"actual": yaw_of_log(arrays)}, arrays["ref_yaw"], "Yaw", ["yaw [rad]"],
@@ -225,7 +234,7 @@ def write_comparison(out_dir: Path, prefix: str, title: str, runs: dict[str, Map
         out[:len(values)] = values
         return out
 
-    with plt.rc_context(STYLE):
+    with matplotlib.rc_context(STYLE):
         _tracking(paths[0], t, {k: padded(a["base_position"]) for k, a in runs.items()}, longest["ref_base_position"],
                   f"{title}: base position (world)", POSITION_LABELS, windows=windows)
         _tracking(paths[1], t, {k: padded(yaw_of_log(a)) for k, a in runs.items()}, longest["ref_yaw"],

@@ -13,7 +13,7 @@ import numpy as np
 from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, GRAVITY, JOINTS, Matrix, Vector, quat_wxyz_to_matrix, so3_exp
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.model.hover import static_hover_command
-from aeroarm.plant.mujoco_plant import MujocoPlant
+from aeroarm.plant.mujoco_plant import MujocoPlant, warnings_reported
 from aeroarm.robot.description import RobotDescription
 from aeroarm.state import RobotState
 
@@ -90,6 +90,25 @@ def check_model(description: RobotDescription, n_states: int = 100, seed: int = 
     plant = MujocoPlant(description)
     model = ControllerModel(description)
     rng = np.random.default_rng(seed)
+    with warnings_reported():  # reported by the errors, never printed
+        errors = _worst_errors(plant, model, description, rng, n_states)
+    home = RobotState(np.zeros(3), np.eye(3), np.zeros(6 + description.n_joints), description.airframe.home_posture)
+    hover, _ = static_hover_command(model, home)
+    airframe = description.airframe
+    return CheckReport(
+        robot=str(description.source or description.name),
+        total_mass_kg=description.total_mass,
+        hover_thrusts_N=[float(f) for f in hover],
+        thrust_to_weight=len(airframe.rotors) * airframe.thrust_max / (description.total_mass * GRAVITY),
+        n_states=n_states,
+        errors=errors,
+        tolerances=dict(TOLERANCES),
+    )
+
+
+def _worst_errors(plant: MujocoPlant, model: ControllerModel, description: RobotDescription,
+                  rng: np.random.Generator, n_states: int) -> dict[str, float]:
+    """The largest plant-vs-model differences over ``n_states`` random states (keys of TOLERANCES)."""
     errors = dict.fromkeys(TOLERANCES, 0.0)
     for _ in range(n_states):
         state = random_state(description, rng)
@@ -107,15 +126,4 @@ def check_model(description: RobotDescription, n_states: int = 100, seed: int = 
             "mdot_residual_rel": mass_matrix_rate_residual(model, state, terms.coriolis),
         }
         errors = {k: max(errors[k], float(v)) for k, v in current.items()}
-    home = RobotState(np.zeros(3), np.eye(3), np.zeros(6 + description.n_joints), description.airframe.home_posture)
-    hover, _ = static_hover_command(model, home)
-    airframe = description.airframe
-    return CheckReport(
-        robot=str(description.source or description.name),
-        total_mass_kg=description.total_mass,
-        hover_thrusts_N=[float(f) for f in hover],
-        thrust_to_weight=len(airframe.rotors) * airframe.thrust_max / (description.total_mass * GRAVITY),
-        n_states=n_states,
-        errors=errors,
-        tolerances=dict(TOLERANCES),
-    )
+    return errors

@@ -7,14 +7,16 @@ torque motor per joint limited to the URDF effort, joint range stops and plant-o
 are disabled (free flight). Step 1 ms with RK4 (justified by tests/test_plant.py).
 
 MuJoCo's own handling of an unstable state (print a warning, append it to ``MUJOCO_LOG.TXT`` in the current
-folder, reset the state and go on) is switched off: its auto-reset is disabled, its warning printer silenced,
-and :meth:`MujocoPlant.instability` reports the warning counters instead, so the runner can stop the run.
+folder, reset the state and go on) is switched off: its auto-reset is disabled, its warning printer silenced for the duration of a run
+(:func:`warnings_reported`), and :meth:`MujocoPlant.instability` reports the warning counters instead, so the runner
+can stop the run.
 """
 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
@@ -149,12 +151,24 @@ def _ignore_warning(message: str) -> None:
     """MuJoCo's warning printer, replaced: the warning counters in MjData say the same (see the module doc)."""
 
 
+@contextmanager
+def warnings_reported() -> Iterator[None]:
+    """MuJoCo's process-wide warning printer replaced by :func:`_ignore_warning` inside the block (a run: its
+    warnings are reported through :meth:`MujocoPlant.instability`, never printed or written to a log file), and
+    the caller's printer back afterwards."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(_ignore_warning)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
 class MujocoPlant:
     """Steps the true robot: rotor thrusts [N] + joint torques [N m] in, :class:`PlantState` out."""
 
     def __init__(self, description: RobotDescription, timestep: float = 1e-3, integrator: str = "rk4",
                  payload: bool = False) -> None:
-        mujoco.set_mju_user_warning(_ignore_warning)  # reported through instability(), never a log file
         self.description = description
         self.spec = build_spec(description, timestep, integrator, payload)
         self.model = _compile(self.spec, description)

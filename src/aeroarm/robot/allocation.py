@@ -8,7 +8,6 @@ the rotor's reaction (drag) torque on the body is -s_i c F_i e3.
 
 from __future__ import annotations
 
-import daqp
 import numpy as np
 
 from aeroarm.conventions import E3, Matrix, Vector
@@ -97,6 +96,8 @@ def hover_thrusts(
         return None
     wrench = np.asarray(wrench, dtype=float)
     sense = np.concatenate([np.zeros(n, dtype=np.int32), np.full(wrench.size, 5, dtype=np.int32)])  # 5: equality
+    import daqp  # here: describing a robot imports no solver
+
     thrusts, _, exitflag, _ = daqp.solve(
         np.eye(n),
         np.zeros(n),

@@ -15,7 +15,20 @@ from aeroarm.conventions import GRAVITY, Matrix, Vector
 
 
 @dataclass(frozen=True)
-class Inertial:
+class _Constant:
+    """A frozen part of a description whose arrays are read-only copies too: one description is shared by the
+    plant, the controller's model and the checks, and none of them may change it for the others."""
+
+    def __post_init__(self) -> None:
+        for name, value in vars(self).items():
+            if isinstance(value, np.ndarray):
+                copy = value.copy()
+                copy.flags.writeable = False
+                object.__setattr__(self, name, copy)
+
+
+@dataclass(frozen=True)
+class Inertial(_Constant):
     """Mass [kg], centre of mass [m] in the link frame, inertia [kg m^2] about the CoM in link axes."""
 
     mass: float
@@ -30,7 +43,7 @@ class Link:
 
 
 @dataclass(frozen=True)
-class Joint:
+class Joint(_Constant):
     """A URDF joint. ``origin_*`` is the child frame in the parent link frame at q = 0.
 
     ``kind`` is "revolute" or "fixed" (continuous joints are revolute with limits ±inf).
@@ -51,7 +64,7 @@ class Joint:
 
 
 @dataclass(frozen=True)
-class Rotor:
+class Rotor(_Constant):
     """Rotor at ``position`` [m] in the base frame, thrust along +z_B; spin +1 = CCW seen from above."""
 
     position: Vector
@@ -65,7 +78,7 @@ DEFAULT_BASE_AREA_COEFFICIENTS = (0.04, 0.04, 0.08)
 
 
 @dataclass(frozen=True)
-class Drag:
+class Drag(_Constant):
     """Quadratic drag coefficients of the plant (docs/disturbances.md#wind): air density [kg/m^3], the base's
     drag areas CdA [m^2] along its x, y, z axes, and isotropic CdA [m^2] per arm link (absent: none)."""
 
@@ -75,7 +88,7 @@ class Drag:
 
 
 @dataclass(frozen=True)
-class Airframe:
+class Airframe(_Constant):
     """Rotor geometry and actuator data, plus plant-only effects (docs/robot.md, "Rotors and allocation" and
     "Plant-only effects")."""
 
@@ -90,7 +103,7 @@ class Airframe:
 
 
 @dataclass(frozen=True)
-class RobotDescription:
+class RobotDescription(_Constant):
     """Links, joints (parents before children) and airframe of one aerial manipulator.
 
     ``actuated_joints`` are the non-fixed joints in description order; they define q and the last n entries
@@ -107,6 +120,7 @@ class RobotDescription:
     _links_by_name: dict[str, Link] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         object.__setattr__(self, "_links_by_name", {link.name: link for link in self.links})
 
     def link(self, name: str) -> Link:

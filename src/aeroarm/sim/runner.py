@@ -29,7 +29,7 @@ from aeroarm.errors import InputError, SimulationError
 from aeroarm.io.log import StepLog
 from aeroarm.model.hover import static_hover_command
 from aeroarm.model.dynamics import ControllerModel
-from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState
+from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState, warnings_reported
 from aeroarm.reference.tasks import SampledReference, TaskReference, TaskSample
 from aeroarm.robot.description import Inertial, RobotDescription
 from aeroarm.robot.loader import load_robot
@@ -155,7 +155,7 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     log = RunLog(steps, controller.name, kind)
     start = time.perf_counter()
     try:
-        with np.errstate(all="ignore"):  # a blow-up is detected and reported as such, not printed as warnings
+        with np.errstate(all="ignore"), warnings_reported():  # a blow-up is detected and reported, not printed
             _simulate(scenario, setup, plant, controller, log, progress, effects)
     finally:
         log.wall_time_s = time.perf_counter() - start

@@ -12,7 +12,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from aeroarm.control.config import ControllerConfig
-from aeroarm.control.factory import ControllerSpec
+from aeroarm.control.spec import ControllerSpec
 from aeroarm.errors import InputError, describe_validation_error, validation_field
 from aeroarm.schema import Count, Flag, Real, Vec3
 from aeroarm.tree import deep_merge, parse_yaml, set_dotted

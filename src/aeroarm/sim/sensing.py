@@ -18,13 +18,12 @@ readings (after the sensor model; stream ``rng(seed, "imu_outliers", k)``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from aeroarm.estimation import EstimatorConfig, NavigationFilter
-from aeroarm.plant.mujoco_plant import MujocoPlant
 from aeroarm.schema import Flag
 from aeroarm.seeding import rng
 from aeroarm.sensors import GNSS, IMU, Encoder, EncoderConfig, GNSSConfig, GnssFix, IMUConfig, JointVelocityFilter
@@ -32,6 +31,9 @@ from aeroarm.sensors import JointVelocityFilterConfig
 from aeroarm.state import RobotState
 from aeroarm.world.sensor_faults import GnssOutage, ImuOutliers, RtkFloat, SpikeTrain
 from aeroarm.world.window import Window
+
+if TYPE_CHECKING:  # the plant only passes through: a scenario's schema imports no physics engine
+    from aeroarm.plant.mujoco_plant import MujocoPlant
 
 
 class SensingConfig(BaseModel):

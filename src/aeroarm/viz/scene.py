@@ -15,7 +15,7 @@ from typing import Literal, NamedTuple
 import mujoco
 import numpy as np
 
-from aeroarm.conventions import Vector
+from aeroarm.conventions import Vector, constant
 from aeroarm.plant.mujoco_plant import build_spec
 from aeroarm.robot.description import RobotDescription
 
@@ -25,11 +25,11 @@ VISUAL_GROUP = 0
 ROBOT_RGBA = (0.25, 0.27, 0.32, 1.0)
 ROTOR_RGBA = (0.55, 0.6, 0.68, 0.45)
 LINK_RGBA = (0.85, 0.55, 0.1, 1.0)
-BASE_REFERENCE_RGBA = np.array([0.1, 0.45, 0.95, 0.6], dtype=np.float32)
-EE_REFERENCE_RGBA = np.array([0.1, 0.8, 0.3, 0.7], dtype=np.float32)
-THRUST_RGBA = np.array([0.2, 0.75, 0.95, 0.9], dtype=np.float32)
-SATURATED_RGBA = np.array([0.95, 0.1, 0.1, 1.0], dtype=np.float32)
-FORCE_RGBA = np.array([0.85, 0.2, 0.85, 0.9], dtype=np.float32)
+BASE_REFERENCE_RGBA = constant(np.array([0.1, 0.45, 0.95, 0.6], dtype=np.float32))
+EE_REFERENCE_RGBA = constant(np.array([0.1, 0.8, 0.3, 0.7], dtype=np.float32))
+THRUST_RGBA = constant(np.array([0.2, 0.75, 0.95, 0.9], dtype=np.float32))
+SATURATED_RGBA = constant(np.array([0.95, 0.1, 0.1, 1.0], dtype=np.float32))
+FORCE_RGBA = constant(np.array([0.85, 0.2, 0.85, 0.9], dtype=np.float32))
 THRUST_M_PER_N = 0.03
 """Thrust arrow length per newton [m/N]."""
 FORCE_M_PER_N = 0.2

@@ -13,7 +13,6 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
-from scipy.linalg import block_diag, expm, solve_continuous_lyapunov
 
 from aeroarm.conventions import E1, E3, Matrix, Vector
 from aeroarm.schema import Flag, Real, Vec3
@@ -166,6 +165,8 @@ def dryden_series(sigma: Vector, length: Vector, airspeed: float, dt: float, n: 
     discretisation, started from their stationary distribution, so that every sample has the continuous
     covariance. The draws are taken sample by sample, so a longer series starts with the shorter one; the
     arrays are then state-major (one row per state), which keeps the products cheap."""
+    from scipy.linalg import block_diag, solve_continuous_lyapunov  # here: a scenario's schema imports no scipy
+
     blocks = [_shaping_filter(s, lg, airspeed, order) for s, lg, order in zip(sigma, length, (1, 2, 2))]
     a, b, c = (block_diag(*parts) for parts in zip(*blocks))
     spread = NOISE_INTENSITY * b @ b.T
@@ -197,6 +198,8 @@ def _discretise(a: Matrix, spread: Matrix, dt: float) -> tuple[Matrix, Matrix]:
     h, n = dt / 2**steps, a.shape[0]
     block = np.zeros((2 * n, 2 * n))
     block[:n, :n], block[:n, n:], block[n:, n:] = -a, spread, a.T
+    from scipy.linalg import expm
+
     exponential = expm(block * h)
     phi = exponential[n:, n:].T
     noise = phi @ exponential[:n, n:]

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from aeroarm.control.config import DEFAULT_MARGIN
 from aeroarm.conventions import Matrix, Vector
 
 if TYPE_CHECKING:
@@ -31,9 +32,6 @@ if TYPE_CHECKING:
 AccelerationBounds = tuple[NDArray[np.float64], NDArray[np.float64]]
 """(lb, ub) on the joint accelerations [rad/s^2]."""
 
-DEFAULT_MARGIN: float = 0.0262
-"""Default margin on q_min/q_max [rad], the one default for every controller: 1.5 deg rounded to 0.0262 rad (1-2 deg recommended,
-docs/controller.md#margins-continuous-joints-and-conflicts)."""
 
 CONTINUOUS_RANGE_TOLERANCE: float = 1e-6
 """A joint with q_max - q_min >= 2 pi - this [rad] is treated as continuous."""

@@ -9,9 +9,9 @@ import numpy as np
 
 from aeroarm.control.step_inputs import StepInputs
 from aeroarm.control.tasks.rows import SelectorTask, TaskRows, pd_target
-from aeroarm.conventions import BASE_LINEAR, Vector, selector
+from aeroarm.conventions import BASE_LINEAR, Vector, constant, selector
 
-_ZERO3 = np.zeros(3)
+_ZERO3 = constant(np.zeros(3))
 _ZERO3.setflags(write=False)
 
 
