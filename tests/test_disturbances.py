@@ -18,12 +18,13 @@ from aeroarm.robot.loader import load_robot
 from aeroarm.sim.metrics import disturbance_metrics
 from aeroarm.sim.runner import build, run
 from aeroarm.sim.scenario import load_scenario
+from aeroarm.sim.sensing import SensingConfig
 from aeroarm.state import RobotState
 from aeroarm.world.payload import Payload
-from aeroarm.world.plant_effects import PlantEffects
 from aeroarm.world.push import Push
 from aeroarm.world.rotor_fault import RotorFault
 from aeroarm.world.wind import Wind
+from aeroarm.world.world import World
 
 DT = 1e-3
 
@@ -32,11 +33,11 @@ def at_rest(robot) -> RobotState:
     return RobotState(np.array([0.0, 0.0, 1.0]), np.eye(3), np.zeros(6 + robot.n_joints), robot.airframe.home_posture)
 
 
-def effects_on(robot, entries, payload: bool = False) -> tuple[PlantEffects, MujocoPlant]:
-    effects = PlantEffects(entries, robot, seed=0, dt=DT, duration_s=2.0, altitude_m=1.0)
+def effects_on(robot, entries, payload: bool = False) -> tuple[World, MujocoPlant]:
+    world = World.of(entries, robot, seed=0, dt=DT, duration_s=2.0, altitude_m=1.0, sensing=SensingConfig())
     plant = MujocoPlant(robot, timestep=DT, payload=payload)
     plant.reset(at_rest(robot))
-    return effects, plant
+    return world, plant
 
 
 @pytest.mark.parametrize(("override", "field"), [
@@ -69,7 +70,7 @@ def test_rotor_efficiency_scales_thrust_and_reaction_torque(robot) -> None:
     """A rotor at k delivers k times its command: MuJoCo's generalised actuator force on the base equals the
     allocation of the delivered thrusts, k_i F_i."""
     effects, plant = effects_on(robot, [RotorFault(rotor=2, efficiency=0.4, t_start=0.0)])
-    effects(plant)
+    effects.act(plant)
     command = np.array([5.0, 6.0, 7.0, 8.0])
     plant.data.ctrl[:4] = command
     plant.data.ctrl[4:] = 0.0
@@ -89,7 +90,7 @@ def test_payload_adds_its_weight_and_release_removes_it(robot) -> None:
 
     def weight_at(t: float) -> float:
         plant.data.time = t
-        effects(plant)
+        effects.act(plant)
         plant.base_acceleration()
         return float(plant.data.qfrc_bias[2])
 
@@ -102,7 +103,7 @@ def test_push_at_the_end_effector_is_its_jacobian_transpose(robot) -> None:
     """A force f at the end-effector point enters the dynamics as J_E^T f (J_E: MuJoCo's site Jacobian)."""
     force = np.array([1.5, -2.0, 0.7])
     effects, plant = effects_on(robot, [Push(target="end_effector", force=tuple(force))])
-    effects(plant)
+    effects.act(plant)
     plant.base_acceleration()
     applied = np.zeros(plant.model.nv)
     import mujoco
@@ -116,7 +117,7 @@ def test_push_at_the_end_effector_is_its_jacobian_transpose(robot) -> None:
 
 def test_mean_wind_drag_on_a_hovering_base_is_half_rho_cda_v_squared(robot) -> None:
     effects, plant = effects_on(robot, [Wind(mean=(5.0, 0.0, 0.0))])
-    effects(plant)
+    effects.act(plant)
     drag = robot.airframe.drag
     expected = 0.5 * drag.air_density * drag.base_area_coefficients[0] * 25.0
     base = plant.body_id(robot.base_link)
@@ -130,7 +131,7 @@ def test_windows_switch_effects_on_and_off_at_their_edges(robot) -> None:
     applied = []
     for step in range(450, 650):
         plant.data.time = step * DT + 1e-13 * (-1) ** step  # the plant's clock drifts by rounding
-        effects(plant)
+        effects.act(plant)
         applied.append(plant.data.xfrc_applied[base, 0])
     assert sum(applied) == pytest.approx(100.0)  # exactly 100 steps of 1 ms
     assert applied[49] == 0.0 and applied[50] == 1.0 and applied[149] == 1.0 and applied[150] == 0.0

@@ -18,6 +18,7 @@ from pydantic import ValidationError
 from aeroarm.conventions import GRAVITY, so3_log
 from aeroarm.estimation import EstimatorConfig, NavigationFilter
 from aeroarm.estimation.gates import MAX_HELD_SAMPLES, SampleGate
+from aeroarm.robot.loader import load_robot
 from aeroarm.seeding import rng
 from aeroarm.sensors import GNSS, GNSSConfig, GnssAccuracy
 import aeroarm.sim.runner as runner
@@ -25,8 +26,10 @@ from aeroarm.sim.scenario import load_scenario
 from aeroarm.sim.sensing import SensingConfig, SensingLoop
 from aeroarm.state import RobotState
 from aeroarm.world.sensor_faults import GnssOutage, ImuOutliers, RtkFloat, SpikeTrain
+from aeroarm.world.world import World
 
 IMU_RATE = 200.0
+ROBOT = load_robot()
 S3 = load_scenario("s3-sensing").sensing
 
 
@@ -54,7 +57,8 @@ class Run:
 def simulate(faults: tuple = (), duration: float = 20.0, seed: int = 0, config: SensingConfig = S3,
              probe=None) -> Run:
     """Hover at (0, 0, 1) m, level; ``probe(loop)`` is recorded at every tick."""
-    loop = SensingLoop(config, seed, 1.0 / IMU_RATE, faults)
+    world = World.of(list(faults), ROBOT, seed, 1e-3, duration, 1.0, config)  # the faults' effects
+    loop = SensingLoop(config, seed, 1.0 / IMU_RATE, world)
     plant = _AtRest()
     n = int(round(duration * IMU_RATE)) + 1
     t = np.arange(n) / IMU_RATE
@@ -168,7 +172,7 @@ def test_float_solution_is_used_for_its_changes_and_reacquisition_resets(seed: i
     rejected."""
     window = RtkFloat(t_start=5.0, t_end=15.0)
     result = simulate((window,), duration=16.0, seed=seed,
-                      probe=lambda loop: loop.float_receivers[0][1].position_error)
+                      probe=lambda loop: loop.world.effects[0].receiver.position_error)
     inside = (result.t >= 5.0) & (result.t < 15.0)
     float_error = result.probe[inside]
     change = np.maximum.accumulate(np.linalg.norm(float_error - float_error[0], axis=1))

@@ -16,7 +16,8 @@ from aeroarm.robot import Airframe, Rotor, load_robot
 from aeroarm.robot.description import Drag
 from aeroarm.robot.loader import robot_path
 from aeroarm.seeding import rng
-from aeroarm.world.wind import Gust, Turbulence, Wind, WindField, drag_force
+from aeroarm.world.air import drag_force
+from aeroarm.world.wind import Gust, Turbulence, Wind, WindField
 
 KNOT = 1852.0 / 3600.0
 AIRSPEED = 50.0

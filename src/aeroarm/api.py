@@ -29,6 +29,7 @@ from aeroarm.io.run_dir import staged_directory
 from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import Setup, build, run
 from aeroarm.sim.scenario import Scenario, load_scenario
+from aeroarm.world.effect import Effect
 
 __all__ = ["ControllerFactory", "Result", "load_scenario", "simulate"]
 
@@ -63,12 +64,13 @@ class Result:
 
 def simulate(scenario: str | Path | Scenario, overrides: Sequence[str] = (), out: str | Path | None = None,
              controller: ControllerFactory | None = None,
-             progress: Callable[[float], None] | None = None) -> Result:
+             progress: Callable[[float], None] | None = None, effects: Sequence[Effect] = ()) -> Result:
     """Run ``scenario`` (a bundled name, a YAML path or a :class:`Scenario`, with ``key=value`` overrides) and
     return its :class:`Result`. With ``out`` the run is written into that folder as ``aeroarm run`` writes one
     (atomically; an earlier run there is replaced); otherwise the log stays in memory. ``controller`` replaces the
-    configured controller by one of one's own (see :data:`ControllerFactory`); ``progress(t)`` is called with
-    the simulated time [s]."""
+    configured controller by one of one's own (see :data:`ControllerFactory`); ``effects`` add effects of one's
+    own to the world (:class:`aeroarm.world.effect.Effect`: what they do to the plant, the sensors and what the
+    controller is told; their own log columns); ``progress(t)`` is called with the simulated time [s]."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(str(scenario), list(overrides))
     elif overrides:
@@ -77,9 +79,9 @@ def simulate(scenario: str | Path | Scenario, overrides: Sequence[str] = (), out
     setup = build(scenario)
     own = controller(scenario, setup) if controller is not None else None
     if out is None:
-        log = run(scenario, None, progress, setup, own)
+        log = run(scenario, None, progress, setup, own, effects)
         return Result(scenario, compute_metrics(scenario, setup.truth, log), None, log.read())
     out = Path(out)
     with staged_directory(out, "run") as staging:
-        metrics = simulate_into(staging, scenario, setup, progress, own)
+        metrics = simulate_into(staging, scenario, setup, progress, own, effects)
     return Result(scenario, metrics, out)

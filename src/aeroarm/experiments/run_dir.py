@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from aeroarm.control.controller import Controller
@@ -12,14 +12,17 @@ from aeroarm.io.report import write_run_report
 from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import Setup, run
 from aeroarm.sim.scenario import Scenario, disturbance_windows, scenario_yaml
+from aeroarm.world.effect import Effect
 
 
 def simulate_into(directory: Path, scenario: Scenario, setup: Setup,
-                  progress: Callable[[float], None] | None = None, controller: Controller | None = None) -> dict:
-    """Run ``scenario`` (built as ``setup``; with ``controller`` instead of the configured one when given) with
-    its log streamed to ``directory/log.h5`` (an existing, empty folder), then write config.yaml, metrics.json
-    and figures/ beside it, and the page report.html; return the metrics."""
-    log = run(scenario, directory / "log.h5", progress, setup, controller)
+                  progress: Callable[[float], None] | None = None, controller: Controller | None = None,
+                  effects: Sequence[Effect] = ()) -> dict:
+    """Run ``scenario`` (built as ``setup``; with ``controller`` instead of the configured one when given, and the
+    world's ``effects`` added to its disturbances) with its log streamed to ``directory/log.h5`` (an existing,
+    empty folder), then write config.yaml, metrics.json and figures/ beside it, and the page report.html; return
+    the metrics."""
+    log = run(scenario, directory / "log.h5", progress, setup, controller, effects)
     metrics = compute_metrics(scenario, setup.truth, log)
     (directory / "config.yaml").write_text(scenario_yaml(scenario))
     (directory / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=False))

@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,9 +40,9 @@ from aeroarm.sim.recording import RunLog, estimate_columns, step_columns
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
 from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
-from aeroarm.world.disturbances import PLANT_TYPES, check_disturbances
-from aeroarm.world.payload import Payload
-from aeroarm.world.plant_effects import PlantEffects
+from aeroarm.world.disturbances import check_disturbances
+from aeroarm.world.effect import Effect, Told
+from aeroarm.world.world import World
 
 MAX_TILT_RAD = np.deg2rad(MAX_TILT_DEG)
 MAX_POSITION_M = 100.0
@@ -112,7 +112,7 @@ def build(scenario: Scenario) -> Setup:
                          "use null for ideal rotors")
     truth = dataclasses.replace(truth, airframe=airframe)
     try:
-        check_disturbances(scenario.disturbances, len(airframe.rotors), scenario.sensing.enabled, scenario.duration_s)
+        check_disturbances(scenario.disturbances, truth, scenario.sensing.enabled, scenario.duration_s)
     except ValueError as exc:
         raise InputError(str(exc)) from exc
     MujocoPlant(truth, timestep=step, integrator=scenario.integrator)  # MuJoCo accepts the robot
@@ -139,14 +139,15 @@ def build(scenario: Scenario) -> Setup:
 
 
 def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[float], None] | None = None,
-        setup: Setup | None = None, controller: Controller | None = None) -> RunLog:
+        setup: Setup | None = None, controller: Controller | None = None, effects: Sequence[Effect] = ()) -> RunLog:
     """Simulate ``scenario`` (built by :func:`build` unless ``setup`` is given) with ``controller`` (by default
-    the one ``scenario.controller`` configures, on the controller's model of the robot); the log is streamed to
-    ``log_path`` (HDF5) or kept in memory. Stops early, with a status other than ``ok``, as the module says."""
+    the one ``scenario.controller`` configures, on the controller's model of the robot) in the world of its
+    disturbances and the caller's ``effects``; the log is streamed to ``log_path`` (HDF5) or kept in memory.
+    Stops early, with a status other than ``ok``, as the module says."""
     setup = build(scenario) if setup is None else setup
-    effects = plant_effects(scenario, setup)
+    world = world_of(scenario, setup, effects)
     plant = MujocoPlant(setup.truth, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator,
-                        payload=effects is not None and effects.needs_payload_body)
+                        payload="payload" in world.plant_features)
     kind = scenario.controller.type if controller is None else "custom"
     if controller is None:
         controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)
@@ -156,7 +157,7 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     start = time.perf_counter()
     try:
         with np.errstate(all="ignore"), warnings_reported():  # a blow-up is detected and reported, not printed
-            _simulate(scenario, setup, plant, controller, log, progress, effects)
+            _simulate(scenario, setup, plant, controller, log, progress, world)
     finally:
         log.wall_time_s = time.perf_counter() - start
         steps.attrs.update(status=log.status, cause=log.cause, **controller.attrs)
@@ -164,33 +165,30 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     return log
 
 
-def plant_effects(scenario: Scenario, setup: Setup) -> PlantEffects | None:
-    """The world's effects on the plant over the run, or None when the scenario has none."""
-    entries = [entry for entry in scenario.disturbances if isinstance(entry, PLANT_TYPES)]
-    if not entries:
-        return None
-    return PlantEffects(entries, setup.truth, scenario.seed, 1.0 / scenario.rates.physics_hz, scenario.duration_s,
-                        float(setup.initial.position[2]))
+def world_of(scenario: Scenario, setup: Setup, effects: Sequence[Effect] = ()) -> World:
+    """The run's world: the effects of the scenario's disturbance entries, then the caller's ``effects``."""
+    return World.of(scenario.disturbances, setup.truth, scenario.seed, 1.0 / scenario.rates.physics_hz,
+                    scenario.duration_s, float(setup.initial.position[2]), scenario.sensing, effects)
 
 
-def _conditions(efficiencies: Vector, payload: Payload | None) -> Conditions:
-    held = None if payload is None else Inertial(payload.mass, np.array(payload.offset), np.diag(payload.inertia))
-    return Conditions(efficiencies, held)
+def _conditions(told: Told) -> Conditions:
+    held = None if told.payload is None else Inertial(told.payload[0], told.payload[1], np.diag(told.payload[2]))
+    return Conditions(told.efficiencies, held)
 
 
 def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: Controller, log: RunLog,
-              progress: Callable[[float], None] | None, effects: PlantEffects | None) -> None:
+              progress: Callable[[float], None] | None, world: World) -> None:
     """The multi-rate loop; sets ``log.status`` and ``log.cause`` when it stops early."""
     # At rest means hovering before t = 0: the held command (and the rotor-lag state) balance the true gravity.
     truth = plant.reset(setup.initial, *setup.hover)
-    if effects is not None:
-        effects(plant)
-    known = ((1.0,) * len(setup.truth.airframe.rotors), None)  # what the controller knows: nominal at first
+    if world.on_plant:
+        world.act(plant)
+    known = Told(np.ones(len(setup.truth.airframe.rotors))).key()  # what the controller knows: nominal at first
     cause = plant.instability()
     if cause is not None:
         log.status, log.cause = "diverged", f"t = 0.000 s: MuJoCo: {cause}"
         return
-    sensing = (SensingLoop(scenario.sensing, scenario.seed, scenario.control_period, scenario.disturbances)
+    sensing = (SensingLoop(scenario.sensing, scenario.seed, scenario.control_period, world)
                if scenario.sensing.enabled else None)
     feed_estimate = sensing is not None and scenario.sensing.controller_input == "estimate"
     monitor = TrackingMonitor(scenario.health)
@@ -218,11 +216,11 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             ref = reference.sample(k // control_every)
             tick = time.perf_counter()
             try:
-                if effects is not None:
-                    efficiencies, payload = effects.known(t)
-                    if (tuple(efficiencies), payload) != known:
-                        known = (tuple(efficiencies), payload)
-                        controller.inform(_conditions(efficiencies, payload))
+                if world.effects:
+                    told = world.told(t)
+                    if told.key() != known:
+                        known = told.key()
+                        controller.inform(_conditions(told))
                 command = controller.step(seen, ref)
             except SimulationError as exc:
                 log.status, log.cause = "failed", f"t = {t:.3f} s: {exc}"
@@ -231,8 +229,8 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             row = step_columns(t, truth, ref, command)
             if sensing is not None:
                 row |= estimate_columns(estimate, sensing)
-            if effects is not None:
-                row |= effects.columns()
+            if world.effects:
+                row |= world.columns()
             log.steps.add(**row)
             if not math.isfinite(float(command.thrusts.sum() + command.joint_torques.sum())):
                 log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
@@ -249,7 +247,8 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             elif limits.cause() is not None:
                 log.status, log.cause = "failed", limits.cause()
             return
-        previous, truth = truth, plant.step(command.thrusts, command.joint_torques, per_tick, effects)
+        previous, truth = truth, plant.step(command.thrusts, command.joint_torques, per_tick,
+                                            world.act if world.on_plant else None)
         cause = divergence(plant, previous, truth)
         if cause is not None:
             log.status, log.cause = "diverged", f"t = {truth.time:.3f} s: {cause}"

@@ -17,7 +17,6 @@ readings (after the sensor model; stream ``rng(seed, "imu_outliers", k)``).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -29,11 +28,11 @@ from aeroarm.seeding import rng
 from aeroarm.sensors import GNSS, IMU, Encoder, EncoderConfig, GNSSConfig, GnssFix, IMUConfig, JointVelocityFilter
 from aeroarm.sensors import JointVelocityFilterConfig
 from aeroarm.state import RobotState
-from aeroarm.world.sensor_faults import GnssOutage, ImuOutliers, RtkFloat, SpikeTrain
-from aeroarm.world.window import Window
+from aeroarm.world.effect import ImuSample
 
 if TYPE_CHECKING:  # the plant only passes through: a scenario's schema imports no physics engine
     from aeroarm.plant.mujoco_plant import MujocoPlant
+    from aeroarm.world.world import World
 
 
 class SensingConfig(BaseModel):
@@ -56,39 +55,34 @@ class SensingConfig(BaseModel):
 
 class SensingLoop:
     """Stateful sensors + estimators of one run. Random draws from ``seed``, one stream per consumer
-    (:mod:`aeroarm.seeding`). ``faults`` is the scenario's disturbance list: its sensor faults act here (entry k
-    draws from its stream with index k), other entries are ignored."""
+    (:mod:`aeroarm.seeding`). ``world`` (the run's :class:`~aeroarm.world.world.World`, if any) acts on each IMU
+    sample and GNSS fix: its sensor faults."""
 
-    def __init__(
-        self, config: SensingConfig, seed: int, control_period: float, faults: Sequence[Window] = ()
-    ) -> None:
+    def __init__(self, config: SensingConfig, seed: int, control_period: float, world: World | None = None) -> None:
         self.config = config
+        self.world = world
         self.imu = IMU(config.imu, rng(seed, "imu"))
         self.gnss = GNSS(config.gnss, rng(seed, "gnss"))
-        self.outages = [f for f in faults if isinstance(f, GnssOutage)]
-        self.float_receivers = [
-            (f, GNSS(_float_config(config.gnss, f), rng(seed, "gnss", k), carrier_solution="float"))
-            for k, f in enumerate(faults) if isinstance(f, RtkFloat)
-        ]
-        self.spike_trains = [SpikeTrain(f, rng(seed, "imu_outliers", k)) for k, f in enumerate(faults)
-                             if isinstance(f, ImuOutliers)]
         self.encoder = Encoder(config.encoder)
         self.joint_filter = JointVelocityFilter(config.joint_velocity_filter, control_period)
         self.gnss_every = int(round(config.imu.rate_hz / config.gnss.rate_hz))
         self.navigation: NavigationFilter | None = None
+        self.imu_spikes = 0
+        """IMU samples the world spiked so far (compare ``navigation.rejected_imu_samples``)."""
         self._imu_ticks = 0
         self._q: np.ndarray | None = None
         self._dq: np.ndarray | None = None
 
     def imu_tick(self, plant: MujocoPlant, truth: RobotState, t: float) -> None:
-        """Sample the IMU (and the GNSS when due) at the plant's current state, scenario time ``t`` [s], apply the
-        faults active at ``t`` and update the navigation filter."""
+        """Sample the IMU (and the GNSS when due) at the plant's current state, scenario time ``t`` [s], let the
+        world act on the samples and update the navigation filter."""
         acceleration, angular_acceleration = plant.base_acceleration()
         accel, gyro = self.imu.measure(truth.rotation, truth.angular_velocity, acceleration, angular_acceleration)
-        for train in self.spike_trains:
-            spike = train.spike(t)
-            if spike is not None:
-                accel, gyro = accel + spike[0], gyro + spike[1]
+        if self.world is not None:
+            sample = ImuSample(accel, gyro)
+            self.world.sense_imu(t, sample)
+            accel, gyro = sample.accel, sample.gyro
+            self.imu_spikes += sample.spiked
         fix = self._gnss_fix(truth, t) if self._imu_ticks % self.gnss_every == 0 else None
         if self.navigation is None:
             assert fix is not None  # the first IMU tick carries a fix (no outage covers t = 0)
@@ -98,17 +92,10 @@ class SensingLoop:
         self._imu_ticks += 1
 
     def _gnss_fix(self, truth: RobotState, t: float) -> GnssFix | None:
-        """The receiver's fix at ``t``: RTK fixed, float inside an RtkFloat window, none inside an outage."""
-        fix = self.gnss.fix(truth.position, truth.linear_velocity)  # the receiver runs through every fault
-        for entry, receiver in self.float_receivers:
-            if entry.active(t):
-                fix = receiver.fix(truth.position, truth.linear_velocity)
-        return None if any(outage.active(t) for outage in self.outages) else fix
-
-    @property
-    def imu_spikes(self) -> int:
-        """IMU samples spiked by outlier entries so far (compare ``navigation.rejected_imu_samples``)."""
-        return sum(train.count for train in self.spike_trains)
+        """The receiver's fix at ``t`` as the world lets it through (none inside an outage, a float receiver's
+        inside an RTK float window); the receiver runs through every fault."""
+        fix = self.gnss.fix(truth.position, truth.linear_velocity)
+        return fix if self.world is None else self.world.sense_gnss(t, truth, fix)
 
     def encoder_tick(self, q: np.ndarray) -> None:
         """Read the encoders (true angles ``q`` [rad]) and update the joint-velocity filter (control rate)."""
@@ -122,12 +109,3 @@ class SensingLoop:
             raise RuntimeError("SensingLoop.estimate() before the first IMU and encoder ticks")
         nu = np.concatenate([nav.velocity, nav.angular_velocity, self._dq])
         return RobotState(nav.position, nav.rotation, nu, self._q.copy())
-
-
-def _float_config(gnss: GNSSConfig, entry: RtkFloat) -> GNSSConfig:
-    """The receiver of ``gnss`` with the float solution's accuracy of ``entry``."""
-    return gnss.model_copy(update={
-        "horizontal_position_accuracy": entry.horizontal_position_accuracy,
-        "vertical_position_accuracy": entry.vertical_position_accuracy,
-        "velocity_accuracy": entry.velocity_accuracy,
-    })

@@ -1,5 +1,5 @@
-"""Wind: a mean wind, discrete 1 − cos gusts and Dryden turbulence (MIL-F-8785C), and quadratic drag
-(docs/disturbances.md#wind).
+"""Wind: a mean wind, discrete 1 − cos gusts and Dryden turbulence (MIL-F-8785C) (docs/disturbances.md#wind); the
+drag it causes is the airframe's, :mod:`aeroarm.world.air`.
 
 Air velocities are in the world frame (ENU) [m/s]; a :class:`WindField` precomputes one run's series at the
 physics step so that :meth:`WindField.velocity` is a lookup.
@@ -8,7 +8,7 @@ physics step so that :meth:`WindField.velocity` is a lookup.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -16,7 +16,11 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 
 from aeroarm.conventions import E1, E3, Matrix, Vector
 from aeroarm.schema import Flag, Real, Vec3
-from aeroarm.world.window import Window
+from aeroarm.world.effect import Effect, EffectContext
+from aeroarm.world.entry import Entry
+
+if TYPE_CHECKING:
+    from aeroarm.world.plant_access import PlantAccess
 
 FOOT = 0.3048
 """[m]"""
@@ -79,12 +83,13 @@ class Turbulence(BaseModel):
         return sigma, length
 
 
-class Wind(Window):
+class Wind(Entry):
     """Air velocity mean + gusts + turbulence [m/s, world] while the window is active, zero outside."""
 
     model_config = ConfigDict(use_attribute_docstrings=True)
     type: Literal["wind"] = "wind"
     """Selects this disturbance."""
+    exclusive = ("wind", "one wind at a time (put gusts in its gusts list)")
     mean: Vec3 = (0.0, 0.0, 0.0)
     """Mean wind, the velocity of the air [m/s, world ENU] (the direction it blows towards)."""
     gusts: list[Gust] = []
@@ -104,6 +109,26 @@ class Wind(Window):
                 raise ValueError(f"gust {k} spans [{gust.t_start}, {gust.t_start + gust.duration_s}] s, outside "
                                  f"the window [{t_start}, {end}) s")
         return gusts
+
+
+    def effect(self, context: EffectContext) -> Effect:
+        return WindEffect(self, WindField(self, context.rng("wind"), context.dt, context.duration_s,
+                                          context.altitude_m))
+
+
+class WindEffect(Effect):
+    """The air velocity of one wind entry over its window (the sample at the physics step's start); the drag of
+    the airframe in it is the world's (:mod:`aeroarm.world.air`)."""
+
+    on_plant = True
+    moves_air = True
+
+    def __init__(self, entry: Wind, field: WindField) -> None:
+        self.entry, self.field = entry, field
+
+    def act(self, plant: PlantAccess, t: float) -> None:
+        if self.entry.active(t):
+            plant.add_air_velocity(self.field.velocity(plant.time), on_links=self.entry.on_links)
 
 
 class WindField:
@@ -226,14 +251,3 @@ def _propagate(phi: Matrix, kicks: Matrix) -> Matrix:
         drive[1:] += phi[m, :m] @ states[:m, :-1]
         states[m] = lfilter([1.0], [1.0, -phi[m, m]], drive)
     return states
-
-
-def drag_force(air_velocity_world: ArrayLike, body_velocity_world: ArrayLike, rotation: ArrayLike,
-               area_coefficients_body: ArrayLike, air_density: float) -> Vector:
-    """Quadratic drag [N, world]: F = ½ ρ |v_r| R diag(CdA) Rᵀ v_r with v_r = v_air − v_body [m/s, world] the
-    air's velocity relative to the body, R body-to-world, CdA [m²] per body axis (three values) or one value
-    (isotropic, R then plays no part), ρ [kg/m³]."""
-    relative = np.subtract(air_velocity_world, body_velocity_world)
-    r = np.asarray(rotation, dtype=float)
-    speed = math.sqrt(float(relative @ relative))
-    return 0.5 * air_density * speed * (r @ (np.asarray(area_coefficients_body, dtype=float) * (r.T @ relative)))
