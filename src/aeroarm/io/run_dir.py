@@ -14,7 +14,8 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Iterator
+import uuid
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -167,3 +168,59 @@ def _remove_empty(folders: list[Path]) -> None:
             folder.rmdir()
         except OSError:
             return
+
+
+def check_output_file(out: Path, option: str, of_its_kind: Callable[[Path], bool],
+                      marked: Callable[[Path], bool]) -> Path:
+    """``out``, a single-file output (a video, a bench result), resolved; an :class:`InputError` naming ``option``
+    unless it is a new path or an existing regular file ``of_its_kind`` that aeroarm wrote: listed in the manifest
+    of the aeroarm output it sits in (:func:`register_file`) or ``marked`` as aeroarm's own. A folder, a symlink
+    or any other file is refused, untouched."""
+    try:
+        if out.is_symlink():
+            raise InputError(f"{option} {out}: is a symbolic link; give the file it points to or a new path")
+        resolved = out.resolve()
+        if not resolved.exists():
+            return resolved
+        if not resolved.is_file():
+            raise InputError(f"{option} {out}: exists and is not a file")
+        folder = next((p for p in resolved.parents if _manifest(p) is not None), None)
+        files = None if folder is None else _manifest(folder).get("files")
+        listed = isinstance(files, list) and resolved.relative_to(folder).as_posix() in files
+        if not (of_its_kind(resolved) and (listed or marked(resolved))):
+            raise InputError(f"{option} {out}: exists and is not an aeroarm output of this kind; give a new path or "
+                             "move it")
+    except OSError as exc:
+        raise InputError(f"{option} {out}: cannot be used ({exc.strerror or exc})") from exc
+    except RuntimeError as exc:  # a symlink loop
+        raise InputError(f"{option} {out}: cannot be resolved ({exc})") from exc
+    return resolved
+
+
+@contextmanager
+def staged_file(out: Path, option: str, commit: bool = False) -> Iterator[Path]:
+    """Yield a new hidden file beside ``out`` to write (its folder made if missing); on success it is renamed to
+    ``out`` with Ctrl-C and SIGTERM ignored, and from then on with ``commit`` (the command's output is in place:
+    :func:`aeroarm.interrupts.commit`); on any error (Ctrl-C included) it is deleted, with any folder made for
+    it, and ``out`` is untouched. A folder that cannot be made or written in is an :class:`InputError` naming
+    ``option``, before the caller does any work. Check ``out`` first with :func:`check_output_file`."""
+    made = [p for p in (out.parent, *out.parent.parents) if not p.exists()]
+    staging = out.with_name(f".{out.name[:64]}.{uuid.uuid4().hex[:8]}.partial")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        os.close(os.open(staging, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+    except OSError as exc:
+        _remove_empty(made)
+        raise InputError(f"{option} {out}: cannot write in {out.parent} ({exc.strerror or exc})") from exc
+    replaced = False
+    try:
+        yield staging
+        with interrupts.held():
+            os.replace(staging, out)
+            replaced = True
+            if commit:
+                interrupts.commit()
+    finally:
+        staging.unlink(missing_ok=True)
+        if not replaced:
+            _remove_empty(made)
