@@ -126,17 +126,30 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    import os
-
     from aeroarm.experiments.bench import bench, table
+    from aeroarm.io.run_dir import check_output_file, staged_file
 
-    if args.out is not None and not Path(args.out).parent.is_dir():
-        raise InputError(f"--out {args.out}: the folder {Path(args.out).parent} does not exist")
-    result = bench(repeat=args.repeat)
+    kind = "aeroarm bench"  # the result's "kind": a file holding it is a bench result, which the next may replace
+
+    def is_bench_result(path: Path) -> bool:
+        try:
+            with path.open("rb") as file:
+                result = json.loads(file.read(2**20))  # a bench result is a few kB
+        except (OSError, ValueError, RecursionError):
+            return False
+        return isinstance(result, dict) and result.get("kind") == kind
+
+    out = None
     if args.out is not None:
-        staging = Path(args.out).with_name(f".{Path(args.out).name}.partial")
-        staging.write_text(json.dumps(result, indent=2))
-        os.replace(staging, args.out)
+        if not args.out.strip():
+            raise InputError("--out: expected a file path, got an empty string")
+        if not Path(args.out).parent.is_dir():
+            raise InputError(f"--out {args.out}: the folder {Path(args.out).parent} does not exist")
+        out = check_output_file(Path(args.out), "--out", is_bench_result, is_bench_result)
+    with _nothing() if out is None else staged_file(out, "--out", commit=True) as staging:
+        result = {"kind": kind, **bench(repeat=args.repeat)}
+        if staging is not None:
+            staging.write_text(json.dumps(result, indent=2))
     print(json.dumps(result) if args.json else table(result))
     return EXIT_OK
 
@@ -253,17 +266,19 @@ def _compare(args: argparse.Namespace) -> int:
 
 def _render(args: argparse.Namespace) -> int:
     from aeroarm.io.log import run_log
-    from aeroarm.io.run_dir import register_file
+    from aeroarm.io.run_dir import check_output_file, register_file
+    from aeroarm.viz.video import has_mark, is_mp4
 
     log = run_log(args.run)
-    out = Path(args.out) if args.out else log.parent / "video.mp4"
+    if args.out is not None and not args.out.strip():
+        raise InputError("--out: expected a .mp4 file, got an empty string")
+    out = log.parent / "video.mp4" if args.out is None else Path(args.out)
     if out.suffix.lower() != ".mp4":
         raise InputError(f"--out {args.out}: expected a .mp4 file")
-    if out.is_dir():
-        raise InputError(f"--out {args.out}: is a folder; give a .mp4 file")
-    video = _write_video([log.parent], out, args)
-    register_file(out)
-    if out.resolve() == (log.parent / "video.mp4").resolve() and (log.parent / "metrics.json").is_file():
+    out = check_output_file(out, "--out", is_mp4, has_mark)  # a new file or a video aeroarm wrote
+    video = _write_video([log.parent], out, args, commit=True)
+    register_file(video.path)
+    if video.path == (log.parent / "video.mp4").resolve() and (log.parent / "metrics.json").is_file():
         from aeroarm.io.report import REPORT, write_run_report
 
         write_run_report(log.parent)  # the run's page shows its video
@@ -273,19 +288,20 @@ def _render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _write_video(folders: Sequence[Path], out: Path, args: argparse.Namespace) -> VideoInfo:
-    """Render the runs in ``folders`` side by side to ``out`` with the command's video options and a progress bar."""
+def _write_video(folders: Sequence[Path], out: Path, args: argparse.Namespace, commit: bool = False) -> VideoInfo:
+    """Render the runs in ``folders`` side by side to ``out`` with the command's video options and a progress bar
+    (``commit``: the video is the command's output, see :func:`aeroarm.viz.video.render_video`)."""
     from aeroarm.viz.backend import choose_backend
 
     choose_backend()
     from aeroarm.viz.replay import load_replay
-    from aeroarm.viz.video import frame_times, render_video
+    from aeroarm.viz.video import frame_count, render_video
 
     replays = [load_replay(folder) for folder in folders]
-    frames = frame_times(max(float(r.times[-1] - r.times[0]) for r in replays), args.fps, args.speed).size
+    frames = frame_count(max(float(r.times[-1] - r.times[0]) for r in replays), args.fps, args.speed)
     with _progress(frames, quiet=args.quiet, what="rendering") as progress:
         return render_video(replays, out, args.fps, args.size, args.camera, args.speed,
-                            None if progress is None else lambda done, total: progress(done))
+                            None if progress is None else lambda done, total: progress(done), commit)
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -349,14 +365,19 @@ def _positive_int(text: str) -> int:
     return int(text)
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return value
+def _number_in(low: float, high: float) -> Callable[[str], float]:
+    """An argparse type: a number from ``low`` to ``high``."""
+
+    def number(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not low <= value <= high:  # NaN is not
+            raise argparse.ArgumentTypeError(f"expected a number from {low:g} to {high:g}, got {text!r}")
+        return value
+
+    return number
 
 
 def _frame_size(text: str) -> tuple[int, int]:
@@ -368,13 +389,18 @@ def _frame_size(text: str) -> tuple[int, int]:
 
 
 def _video_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options every command that renders a video takes."""
-    parser.add_argument("--fps", type=_positive_float, default=30.0, help="frames per second of video (default 30)")
+    """The options every command that renders a video takes (bounds: docs/visualisation.md)."""
+    from aeroarm.viz.video import FPS_RANGE, SPEED_RANGE  # a light import: no numpy, no MuJoCo
+
+    parser.add_argument("--fps", type=_number_in(*FPS_RANGE), default=30.0,
+                        help=f"frames per second of video, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default 30)")
     parser.add_argument("--size", type=_frame_size, default=(640, 480), metavar="WxH",
                         help="size of a run's picture in pixels (default 640x480; runs side by side add up)")
     parser.add_argument("--camera", choices=("follow", "fixed", "end-effector"), default="follow",
                         help="follow the base (default), frame the whole run, or look at the end effector")
-    parser.add_argument("--speed", type=_positive_float, default=1.0, help="simulated seconds per video second")
+    parser.add_argument("--speed", type=_number_in(*SPEED_RANGE), default=1.0,
+                        help=f"simulated seconds per video second, {SPEED_RANGE[0]:g} to {SPEED_RANGE[1]:g} "
+                        "(default 1)")
 
 
 class _Parser(argparse.ArgumentParser):
