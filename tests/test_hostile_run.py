@@ -115,6 +115,10 @@ CASES = [
          setup=write("loop.yaml", "extends: loop.yaml\nname: loop\n")),
     Case("scenario extends nothing", ("run", "child.yaml"), "child.yaml: extends: missing.yaml: no such scenario file",
          setup=write("child.yaml", "extends: missing.yaml\n")),
+    Case("video frame rate unbounded", ("run", "s1-setpoint", "--video", "--fps", "1e9"),
+         "aeroarm run: argument --fps"),
+    Case("video of too many frames", ("run", "s2-tracking", "--video", "--fps", "240", "--speed", "0.01"),
+         "--fps 240 --speed 0.01: 960,001 frames for 40 s of run"),
 ]
 
 

@@ -19,7 +19,6 @@ from aeroarm.io.figures import Window, write_comparison
 from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
 from aeroarm.robot.description import RobotDescription
-from aeroarm.sim.runner import build
 from aeroarm.sim.scenario import Scenario, load_scenario, scenario_tree
 
 
@@ -71,6 +70,8 @@ def run_comparison(out: Path, scenarios: dict[str, Scenario], workers: int = 2,
                    done: Callable[[str, dict], None] | None = None) -> tuple[dict[str, dict], RobotDescription]:
     """Run every scenario into ``out/runs/TYPE``; the metrics by type and the true robot. All are built (and so
     checked) before the first run starts."""
+    from aeroarm.sim.runner import build  # here: the command chooses a video backend before MuJoCo loads
+
     jobs = [Job(kind, out / "runs" / kind, scenario, build(scenario)) for kind, scenario in scenarios.items()]
     return run_jobs(jobs, workers, done), jobs[0].setup.truth
 

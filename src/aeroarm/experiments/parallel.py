@@ -9,12 +9,14 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 from pathlib import Path
 
 from aeroarm.errors import SimulationError
-from aeroarm.experiments.run_dir import simulate_into
-from aeroarm.sim.runner import Setup
 from aeroarm.sim.scenario import Scenario
+
+if TYPE_CHECKING:
+    from aeroarm.sim.runner import Setup
 
 
 @dataclass(frozen=True)
@@ -33,6 +35,8 @@ def _ignore_interrupt() -> None:
 
 
 def _run(job: Job) -> tuple[str, dict]:
+    from aeroarm.experiments.run_dir import simulate_into  # in the worker: the command's imports stay light
+
     if job.directory.exists():  # a job rerun after its worker died: start from an empty folder again
         shutil.rmtree(job.directory)
     job.directory.mkdir(parents=True)

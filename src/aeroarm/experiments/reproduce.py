@@ -14,7 +14,6 @@ from aeroarm.io.figures import write_comparison
 from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
 from aeroarm.experiments.parallel import Job, run_jobs
-from aeroarm.sim.runner import build
 from aeroarm.sim.scenario import Scenario, load_scenario
 
 
@@ -49,7 +48,8 @@ PAPER_REPORTED = {
 }
 
 
-def _scenario(experiment: Experiment, overrides: list[str]) -> Scenario:
+def experiment_scenario(experiment: Experiment, overrides: list[str]) -> Scenario:
+    """The scenario of ``experiment`` with the command's ``overrides``."""
     return load_scenario(experiment.scenario, [*experiment.overrides, *overrides])
 
 
@@ -62,7 +62,9 @@ def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overri
         if item.split("=", 1)[0].strip() in ("controller.type", "controller.profile", "controller.integral", "controller"):
             raise InputError(f"--set {item}: reproduce runs the paper's controller (wbc-qp) and sets "
                              "controller.profile and controller.integral itself")
-    scenarios = [_scenario(e, overrides) for e in experiments]
+    scenarios = [experiment_scenario(e, overrides) for e in experiments]
+    from aeroarm.sim.runner import build  # here: the command chooses a video backend before MuJoCo loads
+
     jobs = [Job(e.key, out / "runs" / e.key, scenario, build(scenario))  # bad input fails here, before any run
             for e, scenario in zip(experiments, scenarios)]
     return run_jobs(jobs, workers, done)
