@@ -30,6 +30,7 @@ from aeroarm.control.factory import make_controller
 from aeroarm.control.qp import QPProblem, QPSolution, QPSolver, daqp_rows
 from aeroarm.control.wbc import WholeBodyController
 from aeroarm.conventions import velocity_transform
+from aeroarm.errors import SimulationError
 from aeroarm.model.dynamics import ControllerModel, pinocchio_configuration
 from aeroarm.plant.mujoco_plant import MujocoPlant, warnings_reported
 from aeroarm.sim.runner import Setup, build, run
@@ -143,7 +144,7 @@ def _closed_loop_rtf(scenario: Scenario, setup: Setup, repeat: int) -> float:
             log = run(scenario, Path(folder) / f"log{k}.h5", setup=setup)
             factors.append(scenario.duration_s / (time.perf_counter() - start))
             if log.status != "ok":
-                raise RuntimeError(f"bench: {scenario.name} did not run ok: {log.cause}")
+                raise SimulationError(f"bench: {scenario.name} did not run ok: {log.cause}")
     return float(np.median(factors))
 
 
@@ -161,7 +162,7 @@ def bench(repeat: int = 3, duration_s: float | None = None) -> dict:
     s2_setup, s3_setup = build(s2), build(s3)
     recorded = run(s2, setup=s2_setup)
     if recorded.status != "ok":
-        raise RuntimeError(f"bench: s2-tracking did not run ok: {recorded.cause}")
+        raise SimulationError(f"bench: s2-tracking did not run ok: {recorded.cause}")
     columns = recorded.columns()
     step, floor = _controller_times(s2, s2_setup, columns)
     plant_only = float(np.median([s2.duration_s / _plant_replay(s2_setup, s2, columns, None) for _ in range(repeat)]))
