@@ -142,7 +142,7 @@ def test_missing_file_exit_2(tmp_path: Path) -> None:
         ("initial.base_position=[1e300, 0, 0]", "initial.base_position"),
         ("initial.yaw=3.0", "initial.yaw: the run starts"),
         ("reference.base.segments=[{target: [0, 0, -5], t_start: 1, t_end: 1.5}]",
-         "reference.base: at t = 1.01 s the base reference needs the thrust tilted 180.0 deg"),
+         "reference.base: at t = 1.00 s the base reference needs |pddot_d + g e3| ="),
     ],
 )
 def test_bad_controller_configuration_exit_2(tmp_path: Path, override: str, field: str) -> None:

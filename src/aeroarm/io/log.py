@@ -23,6 +23,8 @@ from aeroarm.errors import InputError
 PACKAGES = ("aeroarm", "mujoco", "pin", "numpy", "daqp", "quadprog")
 CHUNK_STEPS = 1024
 """Control steps buffered in memory before they are appended to the file (one HDF5 chunk per column)."""
+TEXT_BYTES = 64
+"""What a text value of a row is counted as (a variable-length HDF5 string, a Python string in memory)."""
 _TEXT = h5py.string_dtype("utf-8")
 
 
@@ -30,6 +32,13 @@ def _reason(exc: Exception) -> str:
     """The operating system's words for an HDF5 write error (e.g. "No space left on device")."""
     found = re.search(r"error message = '([^']*)'", str(exc))
     return found.group(1) if found else str(exc).splitlines()[0]
+
+
+def log_file_bytes(row_bytes: int, steps: int) -> int:
+    """The size [bytes] a log file of ``steps`` rows of ``row_bytes`` (:meth:`StepLog.row_bytes`) reaches, with a
+    margin: whole chunks of CHUNK_STEPS rows, 5 % for HDF5's indexes and strings, 1 MiB for the attributes
+    (measured: 812 B a step for s1's 796, 1.09 kB for s3's 1.07 kB)."""
+    return int(1.05 * row_bytes * (steps + CHUNK_STEPS)) + 2**20
 
 
 def _column_dtype(value: Any) -> np.dtype:
@@ -58,7 +67,9 @@ class StepLog:
         """Rows the log will hold: with a path, the first row checks that the disk has room for them all."""
         self.attrs: dict[str, Any] = {f"version_{p}": version(p) for p in PACKAGES}
         self.n_steps = 0
-        self._file = h5py.File(path, "w") if path is not None else None
+        # No chunk cache: whole chunks are appended once, and a cache only holds on to them (it grew the memory of
+        # a 1000 s run by 130 MB).
+        self._file = h5py.File(path, "w", rdcc_nbytes=0) if path is not None else None
         self._buffers: dict[str, np.ndarray] = {}
         self._rows = 0
         self._memory: dict[str, list[np.ndarray]] = {}
@@ -70,7 +81,7 @@ class StepLog:
         if not self._buffers:
             self._buffers = {name: np.empty((self.chunk_steps, *np.shape(v)), dtype=_column_dtype(v))
                              for name, v in values.items()}
-            self._check_room(values)
+            self._check_room()
         elif values.keys() != self._buffers.keys():
             new, missing = sorted(values.keys() - self._buffers.keys()), sorted(self._buffers.keys() - values.keys())
             raise ValueError(f"StepLog.add: step {self.n_steps} has other columns than the first"
@@ -95,12 +106,15 @@ class StepLog:
             raise OSError(errno.EIO, f"writing the log failed ({_reason(exc)})", str(self.path)) from exc
         self._rows = 0
 
-    def _check_room(self, row: dict[str, Any]) -> None:
-        """An OSError (no space) when the disk cannot take ``expected_steps`` rows like ``row`` (text: 64 bytes)."""
+    def row_bytes(self) -> int:
+        """The bytes one row takes (text counted as TEXT_BYTES); 0 before the first row."""
+        return sum(TEXT_BYTES if buffer.dtype == object else buffer[0].nbytes for buffer in self._buffers.values())
+
+    def _check_room(self) -> None:
+        """An OSError (no space) when the disk cannot take ``expected_steps`` rows like the first."""
         if self.path is None or not self.expected_steps:
             return
-        row_bytes = sum(64 if isinstance(v, str) else np.asarray(v).nbytes for v in row.values())
-        needed = int(1.05 * row_bytes * self.expected_steps) + 2**20
+        needed = log_file_bytes(self.row_bytes(), self.expected_steps)
         free = shutil.disk_usage(self.path.parent).free
         if free < needed:
             self._abandon()
@@ -162,8 +176,11 @@ class StepLog:
         self.close()
         if self.path is not None:
             return read_log(self.path, names)
-        wanted = self._memory if names is None else [n for n in names if n in self._memory]
-        return {name: np.concatenate(self._memory[name]) for name in wanted}
+        wanted = list(self._memory) if names is None else [n for n in names if n in self._memory]
+        for name in wanted:  # joined once and kept joined: the log is not held twice
+            if len(self._memory[name]) > 1:
+                self._memory[name] = [np.concatenate(self._memory[name])]
+        return {name: self._memory[name][0] for name in wanted}
 
     def columns(self) -> Mapping[str, np.ndarray]:
         """The logged columns: from the file, each read when it is looked up (:class:`Columns`); in memory, a dict."""

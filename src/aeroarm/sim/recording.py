@@ -6,6 +6,7 @@ A row holds the true state, the reference, the neutral command and whatever the 
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -23,7 +24,8 @@ from aeroarm.state import RobotState
 @dataclass
 class RunLog:
     """A run's outcome: ``status`` ("ok", "lost", "diverged" or "failed") and its ``cause`` ("t = ... s: why"),
-    the controller's name and type, wall time, per-step controller timings and the :class:`StepLog`."""
+    the controller's name and type, wall time, per-step controller timings [µs] (8 bytes a step) and the
+    :class:`StepLog`."""
 
     steps: StepLog
     controller: str = ""
@@ -32,7 +34,7 @@ class RunLog:
     status: str = "ok"
     cause: str = ""
     wall_time_s: float = 0.0
-    control_step_us: list[float] = field(default_factory=list)
+    control_step_us: array[float] = field(default_factory=lambda: array("d"))
 
     def read(self, names: list[str] | tuple[str, ...] | None = None) -> dict[str, np.ndarray]:
         """Logged columns by name (all by default)."""

@@ -14,6 +14,7 @@ when a path is given). The run stops with its time and cause when it
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import time
 from collections.abc import Callable
@@ -35,7 +36,7 @@ from aeroarm.robot.description import Inertial, RobotDescription
 from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
 from aeroarm.sim.health import LimitMonitor, TrackingMonitor
-from aeroarm.sim.preflight import MAX_TILT_DEG, Posture, check_base_reference, check_hover, check_start, reachable_postures
+from aeroarm.sim.preflight import MAX_TILT_DEG, FeasibilityInputs, Footprint, check_feasibility, check_memory
 from aeroarm.sim.recording import RunLog, estimate_columns, step_columns
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
 from aeroarm.sim.sensing import SensingLoop
@@ -64,6 +65,8 @@ class Setup:
     hover: tuple[Vector, Vector]
     """Rotor thrusts [N] and joint torques [N m] that hold the true robot at rest at the initial state (the
     command held before t = 0)."""
+    footprint: Footprint | None = None
+    """What the run needs that grows with its length (set by :func:`build` once it has measured a logged row)."""
 
 
 def divergence(plant: MujocoPlant, previous: PlantState, truth: PlantState) -> str | None:
@@ -91,9 +94,62 @@ def divergence(plant: MujocoPlant, previous: PlantState, truth: PlantState) -> s
     return None
 
 
-def build(scenario: Scenario) -> Setup:
-    """Load, perturb and check a scenario (pre-flight, :mod:`aeroarm.sim.preflight`); raises
-    :class:`InputError` naming the field when it cannot run."""
+@dataclass(frozen=True)
+class TrueRobot:
+    """The robot a scenario flies (its airframe with the ``actuators`` overrides), accepted by MuJoCo, with the
+    model pre-flight checks on and its end effector's position at home [m, base frame]."""
+
+    description: RobotDescription
+    arm: ControllerModel
+    ee_home: Vector
+
+
+class BuildCache:
+    """What :func:`build` reuses across the scenarios it is given (a campaign's runs differ in a few values): the
+    true robot by the fields it is made of, the feasibility verdict by its inputs on that robot
+    (:class:`~aeroarm.sim.preflight.FeasibilityInputs`), a logged row's size by what decides the columns. For
+    scenarios built in one go (a robot's files are read once)."""
+
+    def __init__(self) -> None:
+        self._robots: dict[str, TrueRobot] = {}
+        self._verdicts: dict[str, str | None] = {}
+        self._row_bytes: dict[str, int] = {}
+
+    def true_robot(self, scenario: Scenario) -> TrueRobot:
+        key = _robot_key(scenario)
+        if key not in self._robots:
+            self._robots[key] = true_robot(scenario)
+        return self._robots[key]
+
+    def check_feasibility(self, scenario: Scenario, robot: TrueRobot, reference: TaskReference,
+                          q0: np.ndarray) -> None:
+        inputs = FeasibilityInputs.of(scenario)
+        key = json.dumps([_robot_key(scenario), inputs.key()])
+        if key not in self._verdicts:
+            try:
+                check_feasibility(inputs, robot.description, robot.arm, robot.ee_home, reference, q0)
+                self._verdicts[key] = None
+            except InputError as exc:
+                self._verdicts[key] = str(exc)
+        if self._verdicts[key] is not None:
+            raise InputError(self._verdicts[key])
+
+    def row_bytes(self, scenario: Scenario, setup: Setup) -> int:
+        key = json.dumps([_robot_key(scenario), scenario.controller.model_dump(mode="json"), scenario.sensing.enabled,
+                          any(isinstance(entry, PLANT_TYPES) for entry in scenario.disturbances)])
+        if key not in self._row_bytes:
+            self._row_bytes[key] = logged_row_bytes(scenario, setup)
+        return self._row_bytes[key]
+
+
+def _robot_key(scenario: Scenario) -> str:
+    """What the true robot is made of: the robot, the actuator overrides, the physics step and integrator."""
+    return json.dumps([scenario.robot, scenario.actuators.model_dump(mode="json"), scenario.rates.physics_hz,
+                       scenario.integrator])
+
+
+def true_robot(scenario: Scenario) -> TrueRobot:
+    """Load the robot, apply the actuator overrides and check that MuJoCo accepts it."""
     truth = load_robot(scenario.robot)
     overrides = scenario.actuators
     airframe = truth.airframe
@@ -111,11 +167,32 @@ def build(scenario: Scenario) -> Setup:
         raise InputError(f"{where} = {lag} s is shorter than the physics step ({step} s), which cannot resolve it; "
                          "use null for ideal rotors")
     truth = dataclasses.replace(truth, airframe=airframe)
+    MujocoPlant(truth, timestep=step, integrator=scenario.integrator)  # MuJoCo accepts the robot
+    arm = ControllerModel(truth)  # the true robot's model: pre-flight checks and the hover command
+    return TrueRobot(truth, arm, arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))[0])
+
+
+def logged_row_bytes(scenario: Scenario, setup: Setup) -> int:
+    """The bytes a control step of this scenario's run adds to its log: the row of a run of one control period
+    (the same columns at every step), kept in memory. 0 when that run logs no step (nor will the whole run)."""
+    probe = run(scenario.model_copy(update={"duration_s": scenario.control_period}), None, None, setup)
+    return probe.steps.row_bytes()
+
+
+def build(scenario: Scenario, log_in_memory: bool = False, cache: BuildCache | None = None) -> Setup:
+    """Load, perturb and check a scenario (pre-flight, :mod:`aeroarm.sim.preflight`): its feasibility, then the
+    memory its run needs (its log kept in memory when ``log_in_memory``, else streamed to a file) against what
+    the machine has; raises :class:`InputError` naming the field when it cannot run. ``cache`` carries what
+    scenarios built one after another share. The disk a run folder needs is checked by the command that writes
+    it (:func:`~aeroarm.sim.preflight.check_disk` on ``Setup.footprint``)."""
+    cache = BuildCache() if cache is None else cache
+    robot = cache.true_robot(scenario)
+    truth = robot.description
     try:
-        check_disturbances(scenario.disturbances, len(airframe.rotors), scenario.sensing.enabled, scenario.duration_s)
+        check_disturbances(scenario.disturbances, len(truth.airframe.rotors), scenario.sensing.enabled,
+                           scenario.duration_s)
     except ValueError as exc:
         raise InputError(str(exc)) from exc
-    MujocoPlant(truth, timestep=step, integrator=scenario.integrator)  # MuJoCo accepts the robot
     u = scenario.uncertainty
     model = (
         perturb(truth, u.links, u.mass_scale, u.inertia_scale, u.drop_products_of_inertia, u.com_offsets)
@@ -125,17 +202,15 @@ def build(scenario: Scenario) -> Setup:
     if q0.shape != (truth.n_joints,) or np.any(q0 < truth.q_min) or np.any(q0 > truth.q_max):
         raise InputError(f"initial.joints: expected {truth.n_joints} angles [rad] inside the joint limits "
                          f"{np.round(truth.q_min, 3).tolist()} .. {np.round(truth.q_max, 3).tolist()}, got {q0.tolist()}")
-    arm = ControllerModel(truth)  # the true robot's model: pre-flight checks and the hover command, built once
-    ee_home, _, _ = arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))
-    reference = scenario.reference.build(ee_home)
-    postures = reachable_postures(scenario, truth, arm, ee_home, reference)
-    check_start(scenario, arm, q0, reference)
-    check_hover(scenario, truth, arm, [Posture("the start posture (initial.joints)", q0), *postures])
-    check_base_reference(scenario, truth, reference)
+    reference = scenario.reference.build(robot.ee_home)
+    cache.check_feasibility(scenario, robot, reference, q0)
     state = RobotState(
         np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0
     )
-    return Setup(truth, model, reference, state, static_hover_command(arm, state))
+    setup = Setup(truth, model, reference, state, static_hover_command(robot.arm, state))
+    footprint = Footprint.of(scenario, cache.row_bytes(scenario, setup), log_in_memory)
+    check_memory(footprint)
+    return dataclasses.replace(setup, footprint=footprint)
 
 
 def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[float], None] | None = None,
