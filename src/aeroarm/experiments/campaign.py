@@ -17,16 +17,17 @@ import os
 import time
 import traceback
 import uuid
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from aeroarm.errors import InputError
-from aeroarm.experiments.campaign_spec import CampaignRun, CampaignSpec, base_scenario, campaign_runs, run_scenarios
-from aeroarm.sim.runner import build
+from aeroarm.experiments.campaign_spec import (CampaignRun, CampaignRuns, CampaignSpec, base_scenario, campaign_runs,
+                                               run_scenario)
+from aeroarm.sim.runner import BuildCache, build
 
 RESULTS = "results.parquet"
 SPEC_COPY = "campaign.json"
@@ -141,17 +142,40 @@ class ResultWriter:
         self._pending = []
 
 
-def prepare(spec: CampaignSpec, folder: Path) -> tuple[str, list[CampaignRun]]:
-    """The base scenario as workers load it and every run, each checked before any starts (the scenario's
-    fields, then the pre-flight of :func:`~aeroarm.sim.runner.build`): InputError naming the run otherwise."""
+def prepare(spec: CampaignSpec, folder: Path, done: Collection[int] = frozenset(),
+            checked: Callable[[int, int], None] | None = None) -> tuple[str, CampaignRuns]:
+    """The base scenario as workers load it and the campaign's runs (built when asked for). Every run without a
+    row yet (``done``: the indices of those with one) is checked before any starts, one after another: its
+    scenario's fields, then the pre-flight of :func:`~aeroarm.sim.runner.build` with its log in memory (as a
+    worker keeps it); InputError naming the run otherwise. What runs share is checked once (a
+    :class:`~aeroarm.sim.runner.BuildCache`: the robot, a feasibility verdict, the size of a logged row).
+    ``checked(count, total)`` is called after each run checked."""
     base = base_scenario(spec, folder)
     runs = campaign_runs(spec)
-    for run, scenario in zip(runs, run_scenarios(spec, folder, runs)):
+    cache = BuildCache()
+    todo = [index for index in range(len(runs)) if index not in done]
+    for count, index in enumerate(todo, 1):
+        run = runs[index]
         try:
-            build(scenario)
+            build(run_scenario(spec, base, run), log_in_memory=True, cache=cache)
         except InputError as exc:
             raise InputError(f"campaign {spec.name}, run {run.index}: {exc}") from None
+        if checked is not None:
+            checked(count, len(todo))
     return base, runs
+
+
+def checking_lines(name: str, stream: TextIO) -> Callable[[int, int], None]:
+    """Progress of :func:`prepare` as lines on ``stream``: one per tenth of the runs checked (a log file reads it
+    as a terminal does)."""
+    start = time.monotonic()
+
+    def line(count: int, total: int) -> None:
+        if count == total or (10 * count) // total != (10 * (count - 1)) // total:
+            print(f"{name}: {count}/{total} scenarios checked, {time.monotonic() - start:.0f} s", file=stream,
+                  flush=True)
+
+    return line
 
 
 def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | None = None,

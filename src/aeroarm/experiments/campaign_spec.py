@@ -7,7 +7,8 @@ derives from the campaign ``seed``, the grid point, the draw's number there and 
 from the other parameters, nor from the number of runs): adding a parameter or more runs leaves the earlier
 draws as they were.
 With ``seeds: campaign`` (the default) each run's scenario seed is drawn the same way; ``seeds: base`` keeps the
-base scenario's.
+base scenario's. A campaign has at most ``MAX_RUNS`` runs (grid points x ``runs``), each built when asked for
+(:class:`CampaignRuns`).
 
 Distributions: ``{uniform: [low, high]}``, ``{normal: {mean: m, std: s}}``, ``{log_uniform: [low, high]}``
 (low > 0), each with an optional ``size: K`` for a vector of K independent draws; ``{choice: [a, b, ...]}``,
@@ -18,13 +19,13 @@ otherwise: VALUE}}`` (e.g. a rotor efficiency loss in a share of the runs).
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import zlib
+from collections.abc import Iterable, Sequence
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal, NamedTuple, Union
+from typing import Annotated, Any, Literal, NamedTuple, Union, overload
 
 import numpy as np
 import yaml
@@ -37,6 +38,10 @@ from aeroarm.sim.scenario import Scenario, load_scenario
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 SEED_BOUND = 2**31
 """Run seeds are drawn in [0, SEED_BOUND)."""
+MAX_RUNS = 100_000
+"""The most runs a campaign may have. Every run is checked before any starts (about 10 ms a run: 17 min here),
+is one Dask future submitted up front (the scheduler slows to a crawl well before a million) and one row of the
+results table the summary reads whole (about 1 kB a row); 100,000 runs of S2 are about 5 core-days."""
 
 
 def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
@@ -261,9 +266,27 @@ def load_campaign(name_or_path: str | Path) -> tuple[CampaignSpec, Path]:
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise InputError(f"{path}: not a readable YAML file ({type(exc).__name__})") from None
     try:
-        return CampaignSpec.model_validate(raw), path.parent
+        spec = CampaignSpec.model_validate(raw)
     except ValidationError as exc:
         raise InputError(describe_validation_error(str(path), exc)) from None
+    check_size(spec, str(path))
+    return spec, path.parent
+
+
+def grid_points(spec: CampaignSpec) -> int:
+    """The number of grid points: the product of the lengths of the grid's value lists (1 without a grid)."""
+    return math.prod(len(values) for values in spec.grid.values())
+
+
+def check_size(spec: CampaignSpec, source: str) -> None:
+    """An InputError naming ``runs`` (or ``grid``) when the campaign has more than MAX_RUNS runs."""
+    points = grid_points(spec)
+    if points > MAX_RUNS:
+        raise InputError(f"{source}: grid: {points:,} grid points (the product of its lists' lengths) are more than "
+                         f"the {MAX_RUNS:,} runs a campaign may have")
+    if points * spec.runs > MAX_RUNS:
+        raise InputError(f"{source}: runs: {spec.runs:,} runs at each of {points:,} grid points make "
+                         f"{points * spec.runs:,} runs, more than the {MAX_RUNS:,} a campaign may have; split it")
 
 
 def _draw_rng(seed: int, point: int, draw: int, name: str) -> np.random.Generator:
@@ -272,15 +295,49 @@ def _draw_rng(seed: int, point: int, draw: int, name: str) -> np.random.Generato
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(point, draw, zlib.crc32(name.encode()))))
 
 
-def campaign_runs(spec: CampaignSpec) -> list[CampaignRun]:
-    """Every run of the campaign, grid point by grid point (the grid's fields in the order given), ``runs`` draws
-    at each."""
-    fields = list(spec.grid)
-    points = [dict(zip(fields, values)) for values in itertools.product(*spec.grid.values())] if fields else [{}]
-    runs = []
-    for index in range(len(points) * spec.runs):
+class CampaignRuns(Sequence[CampaignRun]):
+    """Every run of a campaign, grid point by grid point (the grid's fields in the order given, the last varying
+    fastest), ``runs`` draws at each; each run is built when it is asked for (its draws depend on its index alone),
+    so the campaign's size costs nothing."""
+
+    def __init__(self, spec: CampaignSpec) -> None:
+        check_size(spec, f"campaign {spec.name}")
+        self.spec = spec
+        self._points = grid_points(spec)
+
+    def __len__(self) -> int:
+        return self._points * self.spec.runs
+
+    @overload
+    def __getitem__(self, index: int) -> CampaignRun: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> list[CampaignRun]: ...
+
+    def __getitem__(self, index: int | slice) -> CampaignRun | list[CampaignRun]:
+        if isinstance(index, slice):
+            return [self[k] for k in range(*index.indices(len(self)))]
+        if not -len(self) <= index < len(self):
+            raise IndexError(f"run {index} of a campaign of {len(self)}")
+        return self._run(index % len(self))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sequence) and len(self) == len(other) and all(a == b for a, b in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def _point(self, at: int) -> dict[str, Any]:
+        """Grid point ``at`` (the order of itertools.product over the grid's lists)."""
+        values = {}
+        for field, choices in reversed(self.spec.grid.items()):
+            at, k = divmod(at, len(choices))
+            values[field] = choices[k]
+        return {field: values[field] for field in self.spec.grid}
+
+    def _run(self, index: int) -> CampaignRun:
+        spec = self.spec
         at, draw = divmod(index, spec.runs)
-        point, key = points[at], 0 if spec.paired else at
+        point, key = self._point(at), 0 if spec.paired else at
         samples = {name: dist.sample(name, _draw_rng(spec.seed, key, draw, name))
                    for name, dist in spec.parameters.items()}
         drawn = {name: value for name, (value, _) in samples.items()}
@@ -289,8 +346,12 @@ def campaign_runs(spec: CampaignSpec) -> list[CampaignRun]:
         seed = int(_draw_rng(spec.seed, key, draw, "seed").integers(SEED_BOUND)) if spec.seeds == "campaign" else None
         settings = {**point, **drawn, **({} if seed is None else {"seed": seed})}
         overrides = [*spec.overrides, *(f"{field}={json.dumps(value)}" for field, value in settings.items())]
-        runs.append(CampaignRun(index, point, drawn, seed, overrides, columns))
-    return runs
+        return CampaignRun(index, point, drawn, seed, overrides, columns)
+
+
+def campaign_runs(spec: CampaignSpec) -> CampaignRuns:
+    """Every run of the campaign (:class:`CampaignRuns`: built when asked for); InputError beyond MAX_RUNS."""
+    return CampaignRuns(spec)
 
 
 def base_scenario(spec: CampaignSpec, folder: Path) -> str:
@@ -299,14 +360,17 @@ def base_scenario(spec: CampaignSpec, folder: Path) -> str:
     return spec.base if Path(spec.base).suffix not in (".yaml", ".yml") else str((folder / spec.base).resolve())
 
 
-def run_scenarios(spec: CampaignSpec, folder: Path, runs: list[CampaignRun]) -> list[Scenario]:
+def run_scenario(spec: CampaignSpec, base: str, run: CampaignRun) -> Scenario:
+    """A run's scenario (``base`` as :func:`base_scenario` gives it), validated: InputError naming the run and the
+    field otherwise."""
+    try:
+        return load_scenario(base, run.overrides)
+    except InputError as exc:
+        raise InputError(f"campaign {spec.name}, run {run.index}: {exc}") from None
+
+
+def run_scenarios(spec: CampaignSpec, folder: Path, runs: Iterable[CampaignRun]) -> list[Scenario]:
     """Every run's scenario, validated before any runs: the first that is not valid raises InputError naming the
     run and the field."""
     base = base_scenario(spec, folder)
-    scenarios = []
-    for run in runs:
-        try:
-            scenarios.append(load_scenario(base, run.overrides))
-        except InputError as exc:
-            raise InputError(f"campaign {spec.name}, run {run.index}: {exc}") from None
-    return scenarios
+    return [run_scenario(spec, base, run) for run in runs]
