@@ -78,7 +78,7 @@ CASES = [
     bad_set('controller.joint_limits.barrier_gain=1000', 'controller.joint_limits.barrier_gain (1000.0 1/s) times'),
     bad_set('initial.base_position=[1e300, 0, 0]', 'initial.base_position'),
     bad_set('initial.yaw=3.0', 'initial.yaw: the run starts', named=False),
-    bad_set('reference.base.segments=[{target: [0, 0, -5], t_start: 1, t_end: 1.5}]', 'reference.base: at t = 1.01 s the base reference needs the thrust tilted 180.0 deg', named=False),
+    bad_set('reference.base.segments=[{target: [0, 0, -5], t_start: 1, t_end: 1.5}]', 'reference.base: at t = 1.00 s the base reference needs |pddot_d + g e3| =', named=False),
     bad_set("disturbances=[{type: payload, mass: 0.1, known_to_controller: 'yes'}]",
             "disturbances.0.known_to_controller: Input should be a valid boolean"),
     bad_set("disturbances=[{type: payload, mass: 0.1, offset: [1e6, 0, 0]}]", "disturbances.0.offset"),

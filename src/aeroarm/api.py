@@ -76,7 +76,7 @@ def simulate(scenario: str | Path | Scenario, overrides: Sequence[str] = (), out
     elif overrides:
         raise InputError("overrides apply to a scenario name or file: pass those, or give load_scenario(name, "
                          "overrides) to simulate")
-    setup = build(scenario)
+    setup = build(scenario, log_in_memory=out is None)
     own = controller(scenario, setup) if controller is not None else None
     if out is None:
         log = run(scenario, None, progress, setup, own, effects)

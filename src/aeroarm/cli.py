@@ -70,9 +70,11 @@ def _run(args: argparse.Namespace) -> int:
     _check_videos(args, [(scenario.duration_s, 1)], out)
     _video_backend(args)
     from aeroarm.experiments.run_dir import simulate_into
+    from aeroarm.sim.preflight import check_disk
     from aeroarm.sim.runner import build
 
     setup = build(scenario)  # pre-flight: the robot, the reference and hover feasibility, before anything is written
+    check_disk([setup.footprint], out)
     with staged_directory(out, "run") as staging, _progress(scenario.duration_s, quiet=args.quiet) as progress:
         metrics = simulate_into(staging, scenario, setup, progress)
         if args.video:

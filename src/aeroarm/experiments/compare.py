@@ -70,9 +70,11 @@ def run_comparison(out: Path, scenarios: dict[str, Scenario], workers: int = 2,
                    done: Callable[[str, dict], None] | None = None) -> tuple[dict[str, dict], RobotDescription]:
     """Run every scenario into ``out/runs/TYPE``; the metrics by type and the true robot. All are built (and so
     checked) before the first run starts."""
+    from aeroarm.sim.preflight import check_disk
     from aeroarm.sim.runner import build  # here: the command chooses a video backend before MuJoCo loads
 
     jobs = [Job(kind, out / "runs" / kind, scenario, build(scenario)) for kind, scenario in scenarios.items()]
+    check_disk([job.setup.footprint for job in jobs], out)
     return run_jobs(jobs, workers, done), jobs[0].setup.truth
 
 

@@ -63,10 +63,12 @@ def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overri
             raise InputError(f"--set {item}: reproduce runs the paper's controller (wbc-qp) and sets "
                              "controller.profile and controller.integral itself")
     scenarios = [experiment_scenario(e, overrides) for e in experiments]
+    from aeroarm.sim.preflight import check_disk
     from aeroarm.sim.runner import build  # here: the command chooses a video backend before MuJoCo loads
 
     jobs = [Job(e.key, out / "runs" / e.key, scenario, build(scenario))  # bad input fails here, before any run
             for e, scenario in zip(experiments, scenarios)]
+    check_disk([job.setup.footprint for job in jobs], out)
     return run_jobs(jobs, workers, done)
 
 

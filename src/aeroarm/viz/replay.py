@@ -83,7 +83,7 @@ class Replay(NamedTuple):
 def load_replay(run: str | Path) -> Replay:
     """The run in folder ``run`` (or its ``log.h5``); an :class:`InputError` in one line when it is missing, not
     an aeroarm run, or its log is truncated or has no steps."""
-    from aeroarm.sim.runner import build
+    from aeroarm.sim.runner import true_robot
 
     log = run_log(run)
     data = read_log(log, COLUMNS, attrs=True)
@@ -98,7 +98,7 @@ def load_replay(run: str | Path) -> Replay:
         raise InputError(f"{log}: damaged: non-finite base positions or times out of order")
     try:
         scenario = Scenario.model_validate(yaml.safe_load(str(attrs["config_yaml"])))
-        robot = build(scenario).truth
+        robot = true_robot(scenario).description  # the plant's robot: no pre-flight of a run already made
     except (yaml.YAMLError, ValidationError) as exc:
         raise InputError(f"{log}: its configuration is not a valid scenario of this aeroarm ({type(exc).__name__})") \
             from None
