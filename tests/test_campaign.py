@@ -13,6 +13,8 @@ import yaml
 from aeroarm.experiments.campaign import WALL_CLOCK_COLUMNS, read_results, run_campaign
 from aeroarm.experiments.campaign_spec import load_campaign
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 SPEC = {
     "name": "short",
     "base": "s1-setpoint",

@@ -12,6 +12,8 @@ import pytest
 
 from aeroarm.robot.loader import robot_path
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "aeroarm", *args], capture_output=True, text=True, timeout=300)

@@ -105,6 +105,7 @@ def test_lowered_thrust_limit_becomes_active(robot, ee_home) -> None:
     assert "thrust" in names[built.problem.active_set(bounded.x)]
 
 
+@pytest.mark.slow
 def test_stress_lowered_thrust_limit_stays_finite_and_bounded() -> None:
     """F_max = 6.01 N: just above the 6.004 N a rotor needs to hover at S2's first end-effector waypoint
     (pre-flight passes only with health.hover_margin = 0), so the moves saturate rotors (about 200 of 2400 steps).
@@ -132,6 +133,7 @@ def test_stress_lowered_thrust_limit_stays_finite_and_bounded() -> None:
     np.testing.assert_array_equal(active[solved, 4:], at_min[solved])
 
 
+@pytest.mark.slow
 def test_nominal_hover_holds_within_a_millimetre() -> None:
     scenario = load_scenario("s1-setpoint", ["reference={}", "duration_s=10", "uncertainty.enabled=false"])
     log = run(scenario)
@@ -141,6 +143,7 @@ def test_nominal_hover_holds_within_a_millimetre() -> None:
     assert np.abs(a["ref_ee_position_base"] - a["ee_position_base"]).max() <= 1e-3
 
 
+@pytest.mark.slow
 def test_paper_uncertainty_integral_removes_the_steady_state_offset() -> None:
     results = {}
     for integral in (True, False):

@@ -174,6 +174,7 @@ def test_a_known_lost_rotor_of_a_quadrotor_fails_cleanly_at_the_loss() -> None:
     assert log.cause.startswith("t = 1.000 s: known rotor fault") and "singular" in log.cause
 
 
+@pytest.mark.slow
 def test_an_unknown_lost_rotor_of_a_quadrotor_ends_not_ok_with_its_cause() -> None:
     scenario = load_scenario("s1-setpoint", ["duration_s=4", "disturbances=[{type: rotor_fault, rotor: 3, "
                                              "efficiency: 0.0, t_start: 1.0}]"])
@@ -182,6 +183,7 @@ def test_an_unknown_lost_rotor_of_a_quadrotor_ends_not_ok_with_its_cause() -> No
     assert float(log.cause.split()[2]) > 1.0  # not before the loss
 
 
+@pytest.mark.slow
 def test_same_seed_same_log_with_every_disturbance_on() -> None:
     entries = ("disturbances=[{type: wind, mean: [3, 1, 0], turbulence: {intensity: light}, on_links: true,"
                " gusts: [{t_start: 0.5, duration_s: 0.5, amplitude: [0, 2, 0]}]},"
@@ -202,6 +204,7 @@ def test_same_seed_same_log_with_every_disturbance_on() -> None:
     assert not np.array_equal(a["air_velocity"], other["air_velocity"])
 
 
+@pytest.mark.slow
 def test_recovery_time_is_measured_to_the_band_from_the_window_end() -> None:
     scenario = load_scenario("s1-setpoint", ["duration_s=10", "disturbances=[{type: push, t_start: 2, t_end: 3},"
                                              " {type: rotor_fault, rotor: 1, efficiency: 0.9, t_start: 6}]"])
@@ -236,6 +239,7 @@ def test_a_rounding_sized_clip_is_not_a_clipped_command(robot) -> None:
 
 
 @pytest.mark.parametrize("kind", ["wbc-qp", "geometric"])
+@pytest.mark.slow
 def test_a_known_payload_joins_the_controller_model_and_leaves_it_at_release(kind: str) -> None:
     """Told of a 0.3 kg payload 5 cm along the end-effector frame's x, the controller's model weighs
     m_model + 0.3 kg and its gravity torque on the last joint grows by the payload's moment; told of the

@@ -203,6 +203,7 @@ def flight(scenario: Scenario, setup: Setup) -> dict[str, np.ndarray]:
     return {name: np.array(values) for name, values in rows.items()}
 
 
+@pytest.mark.slow
 def test_closed_loop_tracks_s2_on_the_perturbed_model(flight: dict[str, np.ndarray], setup: Setup) -> None:
     base, ee, yaw, t = flight["base"], flight["ee"], flight["yaw"], flight["t"]
     assert np.all(np.isfinite(base)) and np.all(np.isfinite(ee)) and np.all(flight["keys"])
@@ -224,6 +225,7 @@ def test_closed_loop_tracks_s2_on_the_perturbed_model(flight: dict[str, np.ndarr
     assert np.linalg.norm(ee[after], axis=1).max() < 0.04
 
 
+@pytest.mark.slow
 def test_a_fast_yaw_step_gives_way_on_yaw_and_keeps_roll_and_pitch() -> None:
     """1 rad of yaw in 0.5 s asks for more yaw torque than the rotors add at hover (~0.3 N m): the yaw torque is
     scaled down (yaw_torque_scale < 1) rather than every rotor clipped, so the vehicle stays level and converges

@@ -66,6 +66,7 @@ def test_an_error_above_threshold_at_the_end_is_lost() -> None:
     assert log.status == "lost" and "at the end of the run" in log.cause and log.cause.startswith("t = 1.600 s")
 
 
+@pytest.mark.slow
 def test_a_vehicle_that_never_turns_is_lost() -> None:
     """Yaw gains near zero: the base and the arm are fine, but the vehicle never turns to its 3 rad reference."""
     scenario = load_scenario("s1-setpoint", ["reference.yaw.segments.0.target=3.0", "duration_s=8",
@@ -75,6 +76,7 @@ def test_a_vehicle_that_never_turns_is_lost() -> None:
     assert log.status == "lost" and "yaw error above 1.0 rad for 1.0 s" in log.cause
 
 
+@pytest.mark.slow
 def test_strong_unmodelled_load_ends_lost_with_exit_1(tmp_path: Path) -> None:
     """The controller model believes the base weighs 0.3 kg (it weighs 1.5 kg): 11.8 N of gravity are unmodelled,
     more than the integral's 30 % saturation (9 N) can supply, so the vehicle sinks."""
@@ -107,6 +109,7 @@ def test_mujoco_instability_is_detected_not_reset(robot) -> None:
     assert not np.allclose(np.nan_to_num(after.robot.position), 0.0)  # not reset to the origin
 
 
+@pytest.mark.slow
 def test_physics_instability_ends_diverged_and_leaves_no_mujoco_log(tmp_path: Path) -> None:
     """A joint damping far beyond what the arm's inertia and the 1 ms step can take: MuJoCo reports it, the run is
     diverged (exit 1) with the time and MuJoCo's message, and no MUJOCO_LOG.TXT appears in the current folder."""
@@ -153,6 +156,7 @@ def test_error_and_saturation_warnings_say_what_and_when() -> None:
     assert saturation_warning(time, thrusts, 0.0, 15.0, 0.2) is None
 
 
+@pytest.mark.slow
 def test_large_bounded_errors_are_warned_on_a_finished_run() -> None:
     """S1 without the integral ends 45 mm off in z: no warning at the defaults, one with a 20 mm threshold."""
     scenario = load_scenario("s1-setpoint", ["controller.integral=false", "duration_s=6",
@@ -166,6 +170,7 @@ def test_large_bounded_errors_are_warned_on_a_finished_run() -> None:
 # --- pre-flight ---------------------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_thrust_range_below_hover_is_rejected_before_the_run(tmp_path: Path) -> None:
     """The two front rotors need 5.81 N to hover with the arm at home: a 5 N cap (and a 6 N cap, inside the 10 %
     margin) is rejected, exit 2, nothing written."""
@@ -185,6 +190,7 @@ def test_hover_is_checked_at_the_waypoint_postures() -> None:
         build(scenario)
 
 
+@pytest.mark.slow
 def test_end_effector_path_outside_reach_between_reachable_waypoints(tmp_path: Path) -> None:
     """Both waypoints are reachable, but the straight path between them cuts through the hole below the base the
     arm cannot fold into: rejected before the run with where it leaves and how far out it gets."""
@@ -231,6 +237,7 @@ def test_pulled_yaw_target_is_the_paper_law_up_to_90_degrees_and_never_vanishes_
             assert np.sign(pull) == -np.sign(error)
 
 
+@pytest.mark.slow
 def test_a_yaw_step_of_pi_converges(tmp_path: Path) -> None:
     """Reference yaw pi from the start, the vehicle at yaw 0 (a deliberate step: the lost threshold is raised, or
     the start check refuses it): the paper's pull is zero there; with the pull held at its 90-degree value beyond,

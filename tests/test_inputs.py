@@ -16,6 +16,8 @@ import pytest
 
 from aeroarm.robot.loader import robot_path
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 
 def run_cli(*args: str, cwd: Path | None = None, prefix: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
     return subprocess.run([*prefix, sys.executable, "-m", "aeroarm", *args], capture_output=True, text=True,

@@ -15,6 +15,7 @@ from aeroarm.sim.runner import run
 from aeroarm.sim.scenario import load_scenario
 
 
+@pytest.mark.slow
 def test_streamed_log_equals_the_in_memory_log(tmp_path: Path) -> None:
     """A run long enough for several chunks, logged to a file and kept in memory: the same columns, bit for bit."""
     scenario = load_scenario("s3-sensing", ["duration_s=12"])  # 2401 control steps: 2 full chunks and a part
@@ -31,6 +32,7 @@ def test_streamed_log_equals_the_in_memory_log(tmp_path: Path) -> None:
     assert set(Columns(path)) == set(in_memory)
 
 
+@pytest.mark.slow
 def test_log_memory_stays_bounded_while_it_grows(tmp_path: Path) -> None:
     """30 000 steps of ~1 kB rows (30 MB) appended to a file log: Python-side memory never exceeds a few chunks."""
     rng = np.random.default_rng(0)

@@ -10,6 +10,8 @@ from aeroarm.experiments.parallel import Job, run_jobs
 from aeroarm.sim.runner import build
 from aeroarm.sim.scenario import load_scenario
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 RUNS = {f"{name}/{profile}": (name, [f"controller.profile={profile}"])
         for name in ("s5-wind", "s6-rotor-fault", "s7-payload", "s8-gnss-outage") for profile in ("paper", "tuned")}
 RUNS["s9/aware"] = ("s9-hex-rotor-loss", [])

@@ -10,6 +10,8 @@ from aeroarm.experiments.reproduce import PAPER_REPORTED
 from aeroarm.sim.runner import build, run
 from aeroarm.sim.scenario import load_scenario
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 
 def simulate(name: str, overrides: list[str]) -> dict:
     scenario = load_scenario(name, overrides)

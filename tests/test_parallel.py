@@ -8,10 +8,13 @@ import signal
 from pathlib import Path
 
 import psutil
+import pytest
 
 from aeroarm.experiments.parallel import Job, run_jobs
 from aeroarm.sim.runner import build
 from aeroarm.sim.scenario import load_scenario
+
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
 
 
 def _jobs(folder: Path) -> list[Job]:

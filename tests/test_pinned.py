@@ -22,6 +22,8 @@ from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import build, run
 from aeroarm.sim.scenario import load_scenario
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 PINNED = json.loads((Path(__file__).parent / "data" / "pinned_wbc_qp.json").read_text())
 S3_EXACT_S = 1.5
 S3_RELATIVE = 0.03

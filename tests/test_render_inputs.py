@@ -15,6 +15,8 @@ import pytest
 
 from test_inputs import _without_root_override, assert_one_line_error, run_cli
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 RENDER = ("--size", "64x64", "--fps", "2", "--quiet")
 
 

@@ -6,7 +6,11 @@ from __future__ import annotations
 from html.parser import HTMLParser
 from pathlib import Path
 
+import pytest
+
 from aeroarm.io.report import markdown_html
+
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
 
 
 class _Links(HTMLParser):

@@ -9,6 +9,8 @@ from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import build, run
 from aeroarm.sim.scenario import load_scenario
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 DOUBLE_NOISE = [
     "sensing.imu.accelerometer.noise_density=1.372e-3",
     "sensing.imu.accelerometer.bias_instability=2.0e-3",

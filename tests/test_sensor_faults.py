@@ -83,6 +83,7 @@ def nominal() -> Run:
 # --- GNSS outage ------------------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_outage_coasts_within_the_inertial_bound_and_recovers(nominal: Run) -> None:
     """3 s outage at hover: no fix, prediction only (b_hat frozen), and the position error grows no more than
     double integration allows: |e(t) - e(t0) - e_v(t0) T| <= g theta_max T^2 / 2 + 4 sigma_a sqrt(dt) T^1.5
@@ -164,6 +165,7 @@ def test_float_window_fixes_and_the_rest_unchanged(monkeypatch: pytest.MonkeyPat
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.slow
 def test_float_solution_is_used_for_its_changes_and_reacquisition_resets(seed: int) -> None:
     """10 s of RTK float at hover: the float solution's jump when the fix is lost does not reach the estimate,
     whose error stays within its value then plus 1.3x (overshoot of the error dynamics) the float error's change
@@ -187,6 +189,7 @@ def test_float_solution_is_used_for_its_changes_and_reacquisition_resets(seed: i
 # --- IMU outliers and the gates ---------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_spike_arrivals_are_poisson() -> None:
     """200 s at 5 Hz: a sample spikes when an arrival fell in its period, p = 1 - exp(-rate dt); each spike has
     the configured magnitudes, in isotropic directions; nothing outside the window."""
@@ -225,6 +228,7 @@ def test_sample_gate_rules() -> None:
     assert held == ([True] * MAX_HELD_SAMPLES + [False]) * 3
 
 
+@pytest.mark.slow
 def test_outliers_are_rejected_and_the_gate_matters(nominal: Run) -> None:
     """Spikes at 5 Hz on both triads during 15 s of a 20 s hover: with the gate every spike is rejected (no other
     sample is) and the tilt error stays within 0.2 mrad of the fault-free run; without it, at least 10x worse."""
@@ -269,6 +273,7 @@ def test_gnss_gate_drops_a_glitch_and_reopens_while_coasting() -> None:
     assert coasting.update_gnss(glitch, np.zeros(3), accuracy)
 
 
+@pytest.mark.slow
 def test_fault_free_s3_rejects_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
     """The closed loop on s3-sensing through its first move (5-9 s) and arm motion start: no IMU sample and no
     fix is rejected."""
@@ -288,6 +293,7 @@ def test_fault_free_s3_rejects_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
 # --- Determinism and validation ---------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_same_seed_same_estimates_and_faults_act_only_in_their_windows(nominal: Run) -> None:
     """All three faults: the same seed gives bit-identical estimates, another seed others; before the first
     window the run is bit-identical to the fault-free one."""

@@ -64,6 +64,7 @@ def _noise_free_imu_config(mount: tuple[float, float, float] = (0.0, 0.0, 0.0)) 
 # --- IMU ---------------------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_t21_static_noise_statistics() -> None:
     """T2.1: per-axis std within 2 % of sqrt(sigma_W^2 + 4/3 B^2 + Delta^2/12); accel-z mean -9.81 +- 1e-4."""
     cfg = IMUConfig()
@@ -82,6 +83,7 @@ def test_t21_static_noise_statistics() -> None:
 
 
 @pytest.mark.parametrize("sensor", ["accelerometer", "gyroscope"])
+@pytest.mark.slow
 def test_t22_bias_instability_is_ar1(sensor: str) -> None:
     """T2.2: BI-only triad, std = 1.155 B +- 2 %, lag-1 autocorrelation 0.5 +- 0.01."""
     bias_instability = 1e-3 if sensor == "accelerometer" else 2e-4
@@ -157,6 +159,7 @@ def test_imu_determinism_and_sequence_equals_steps() -> None:
     assert not np.array_equal(other_a, seq_a)
 
 
+@pytest.mark.slow
 def test_random_walk_variance_grows_linearly() -> None:
     """RandomWalk K: cumulative sum with step std K / sqrt(Fs/2) (double-sided), docs/sensing.md#noise-terms."""
     k_rw, n_steps, n_runs = 1e-3, 400, 300
@@ -186,6 +189,7 @@ def test_t24_gauss_markov_white_limit() -> None:
     assert np.all(np.abs(std / (math.sqrt(2.0) * 0.02) - 1.0) < 0.03), std
 
 
+@pytest.mark.slow
 def test_t24_gauss_markov_ensemble_growth() -> None:
     """T2.4b: 400 receivers from e_0 = 0; ensemble std at 60 s = 0.0167 +- 10 % (sigma sqrt(2/(1+k)(1-k^2n)))."""
     cfg = GNSSConfig()

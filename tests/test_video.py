@@ -14,6 +14,8 @@ import pytest
 
 from aeroarm.io.log import read_log
 
+pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
+
 LATERAL_MOVE = ["duration_s=2", "reference.base.segments=[{target: [0.6, 0.0, 1.0], t_start: 0.3, t_end: 1.5}]",
                 "reference.yaw.segments=[]", "reference.end_effector.segments=[]"]
 WIDTH, HEIGHT, FPS = 320, 240, 15.0

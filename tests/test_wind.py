@@ -46,6 +46,7 @@ def turbulence_series(dt: float, duration_s: float, seed: int) -> np.ndarray:
     return WindField(Wind(turbulence=TURBULENCE), rng(seed, "wind", 0), dt, duration_s, 10.0).series
 
 
+@pytest.mark.slow
 def test_dryden_psd_matches_the_analytic_one() -> None:
     """Welch PSD (Hann, 1024-sample segments, one-sided, units²/Hz) of 1e5 s of turbulence sampled at 5 Hz
     against the analytic MIL-F-8785C PSD folded at the sampling rate (the exact sampled series carries all of
@@ -71,6 +72,7 @@ def test_dryden_psd_matches_the_analytic_one() -> None:
 
 
 @pytest.mark.parametrize(("dt", "duration_s"), [(0.2, 1e5), (2.0, 2e5), (20.0, 2e6)])
+@pytest.mark.slow
 def test_dryden_variance_at_any_step(dt: float, duration_s: float) -> None:
     """The mean square of each component is σ² within 4 %, also at steps (2 s, 20 s) longer than T_w =
     L_w/V = 0.61 s and T_u = 3.1 s: the discretisation is exact. 4 % is ≥ 5 standard errors, (2 T_u/D)^½ ≈
@@ -80,6 +82,7 @@ def test_dryden_variance_at_any_step(dt: float, duration_s: float) -> None:
     np.testing.assert_allclose(np.mean(series**2, axis=0), sigma**2, rtol=0.04)
 
 
+@pytest.mark.slow
 def test_dryden_is_stationary_from_the_first_sample() -> None:
     """The first sample over 300 seeds has mean square σ² within 30 % (3.7 standard errors, (2/300)^½ = 8 %):
     the filters start from their stationary distribution, not from rest."""
