@@ -106,19 +106,6 @@ def test_the_command_runs_refuses_another_specs_folder_and_names_a_bad_field(tmp
     assert not (tmp_path / "other").exists()
 
 
-def test_rows_with_different_columns_share_one_part_file(tmp_path: Path) -> None:
-    # A failed row (no metrics) first, then full rows: every column of every row is kept.
-    from aeroarm.experiments.campaign import ResultWriter
-
-    writer = ResultWriter(tmp_path)
-    writer.add({"run": 0, "status": "failed", "cause": "boom"})
-    writer.add({"run": 1, "status": "ok", "cause": "", "metric.rmse_base_m_x": 0.5})
-    writer.flush()
-    rows = read_results(tmp_path).to_pylist()
-    assert rows == [{"run": 0, "status": "failed", "cause": "boom", "metric.rmse_base_m_x": None},
-                    {"run": 1, "status": "ok", "cause": "", "metric.rmse_base_m_x": 0.5}]
-
-
 def test_metrics_flatten_to_one_number_per_column() -> None:
     from aeroarm.experiments.campaign import flat_metrics
 

@@ -146,37 +146,58 @@ def _campaign(args: argparse.Namespace) -> int:
 
     from aeroarm.experiments.campaign import RESULTS, read_results, run_campaign
     from aeroarm.experiments.campaign_spec import base_scenario, campaign_runs, load_campaign
-    from aeroarm.experiments.campaign_summary import write_summary
 
     spec, folder = load_campaign(args.spec)
     out = _out_path(args.out, Path("campaigns") / spec.name)
+    total = len(campaign_runs(spec))
     progress = _nothing() if args.quiet else _campaign_bar(spec.name) if sys.stderr.isatty() else \
         _campaign_lines(spec.name)
     if not args.quiet:
-        print(f"{spec.name}: checking the scenarios of its {len(campaign_runs(spec))} runs before any starts",
-              file=sys.stderr)
+        print(f"{spec.name}: checking the scenarios of its {_count(total, 'run')} before any starts", file=sys.stderr)
     try:
         with progress as on_row:
             timing = run_campaign(spec, folder, out, workers=args.workers, scheduler=args.scheduler,
                                   on_row=on_row)
-    except (KeyboardInterrupt, interrupts.Terminated) as exc:
+        from aeroarm.experiments.campaign_summary import write_summary  # matplotlib: once the runs are done
+
         table = read_results(out)
-        done = 0 if table is None else table.num_rows
-        code = EXIT_INTERRUPTED if isinstance(exc, KeyboardInterrupt) else EXIT_TERMINATED
-        print(f"aeroarm: interrupted; {done} runs are in {out / RESULTS}: the same command resumes", file=sys.stderr)
-        return code
-    table = read_results(out)
-    summary = write_summary(out, spec, campaign_runs(spec), base_scenario(spec, folder), table)
+        summary = write_summary(out, spec, campaign_runs(spec), base_scenario(spec, folder), table)
+    except (Exception, KeyboardInterrupt):
+        if interrupts.received() is None:
+            raise
+    signum = interrupts.received()  # also a signal that library code turned into another exception, or swallowed
+    if signum is not None:
+        interrupts.commit()  # the rows so far are in place: what is left is saying so
+        table = read_results(out)
+        print(_campaign_interrupted(signum, 0 if table is None else table.num_rows, total, out / RESULTS),
+              file=sys.stderr)
+        return EXIT_INTERRUPTED if signum == signal.SIGINT else EXIT_TERMINATED
     statuses = Counter(table.column("status").to_pylist())
     if args.json:
         print(json.dumps({**timing, "statuses": dict(statuses), "results": str(out / RESULTS), "summary": str(summary)}))
     else:
         counts = ", ".join(f"{n} {status}" for status, n in sorted(statuses.items()))
         efficiency = timing["parallel_efficiency"]
-        print(f"{spec.name}: {timing['runs']} runs ({counts}); {timing['ran']} ran now in {timing['wall_time_s']:.1f} s "
-              f"on {timing['workers']} worker{'s' if timing['workers'] != 1 else ''}" + (f", parallel efficiency {efficiency:.2f}" if efficiency else "")
-              + f"; {out / RESULTS}, {summary}")
+        print(f"{spec.name}: {_count(timing['runs'], 'run')} ({counts}); {timing['ran']} ran now in "
+              f"{timing['wall_time_s']:.1f} s on {_count(timing['workers'], 'worker')}"
+              + (f", parallel efficiency {efficiency:.2f}" if efficiency else "") + f"; {out / RESULTS}, {summary}")
     return EXIT_OK
+
+
+def _campaign_interrupted(signum: int, rows: int, total: int, results: Path) -> str:
+    """The line of a campaign stopped by ``signum`` with ``rows`` of its ``total`` runs in ``results``."""
+    what = "interrupted" if signum == signal.SIGINT else "terminated"
+    if rows == 0:
+        return f"aeroarm: {what} before any run had finished: the same command starts the campaign"
+    if rows < total:
+        return (f"aeroarm: {what}; {results} has the rows of {rows} of the {total} runs: the same command runs the "
+                f"{_count(total - rows, 'other run')}")
+    return f"aeroarm: {what}; {results} has the row of every run: the same command writes the summary"
+
+
+def _count(n: int, noun: str) -> str:
+    """``n`` and ``noun``, plural unless ``n`` is 1."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 @contextmanager
@@ -210,7 +231,7 @@ def _campaign_lines(name: str) -> Iterator[Callable[[dict, int, int], None]]:
         nonlocal not_ok
         not_ok += row["status"] != "ok"
         if done == total or (10 * done) // total != (10 * (done - 1)) // total:
-            print(f"{name}: {done}/{total} runs done, {not_ok} not ok, {time.monotonic() - start:.0f} s",
+            print(f"{name}: {_count(done, 'run')} of {total} done, {not_ok} not ok, {time.monotonic() - start:.0f} s",
                   file=sys.stderr, flush=True)
 
     yield update

@@ -2,10 +2,15 @@
 
 One execution path: every run is a Dask future (:func:`execute_run`), on a local cluster started here
 (``workers`` processes, one thread each) or on an existing scheduler (``scheduler`` address). A worker is a
-long-lived process: the interpreter and the imports are paid once per worker, not per run, and runs write no
-figures. Rows reach ``DIR/results.parquet`` (a Parquet dataset: a folder of part files that pyarrow, pandas,
-polars or DuckDB read as one table) as runs finish, at most a second apart; a run that raises is a row with
-status ``failed`` and its error. The same command on the same ``DIR`` resumes: runs with a row are not rerun.
+long-lived process (local ones are forked from a server that has imported aeroarm: the imports are paid once),
+and runs write no figures. Rows reach ``DIR/results.parquet`` (a Parquet dataset: a folder of part files that
+all have one schema, :func:`results_schema`, so that pyarrow, pandas, polars and DuckDB read it whole) as runs
+finish, the first at once, then at most a second apart; a run that raises is a row with status ``failed`` and
+its error. The same command on the same ``DIR`` resumes: runs with a row are not rerun.
+
+Local workers ignore SIGINT and SIGTERM (they are forked from a server that ignores them): a Ctrl-C or a
+SIGTERM sent to the process group reaches this process alone, which writes the rows so far and shuts the
+workers down; a worker whose client dies exits with it.
 """
 
 from __future__ import annotations
@@ -14,10 +19,12 @@ import json
 import logging
 import math
 import os
+import signal
 import time
 import traceback
 import uuid
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -26,9 +33,15 @@ import pyarrow.parquet as pq
 
 from aeroarm.errors import InputError
 from aeroarm.experiments.campaign_spec import CampaignRun, CampaignSpec, base_scenario, campaign_runs, run_scenarios
+from aeroarm.interrupts import Terminated
 from aeroarm.sim.runner import build
 
 RESULTS = "results.parquet"
+PARTS = "part-*.parquet"
+"""The part files of ``DIR/results.parquet``."""
+STAGING = (".part-*.tmp", f"{RESULTS}/part-*.tmp")
+"""Part files being written: in ``DIR``, beside the results folder (which holds whole part files only), and in
+the folder, where earlier versions of aeroarm wrote them; a killed client's are removed by the next invocation."""
 SPEC_COPY = "campaign.json"
 """The spec a results folder belongs to (written at its first run): resuming with another spec is refused."""
 WALL_CLOCK_COLUMNS = ("wall_time_s", "metric.wall_time_s", "metric.real_time_factor", "metric.control_step_us.median",
@@ -37,11 +50,19 @@ WALL_CLOCK_COLUMNS = ("wall_time_s", "metric.wall_time_s", "metric.real_time_fac
 FLUSH_EVERY_S = 1.0
 TIMINGS = "timings.jsonl"
 """One line per invocation that ran runs: its timing (what the summary reports)."""
+PROBE_S = 0.02
+"""Simulated time [s] of the probe runs that find a campaign's metric columns before its first part is written."""
+SCHEDULER_TIMEOUT_S = 5.0
+"""How long a ``scheduler`` address has to answer."""
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+FORK_SERVER_IMPORTS = ("distributed", "aeroarm.experiments.campaign", "aeroarm.sim.metrics", "aeroarm.sim.runner")
+"""What the server that forks the local workers imports, once: no worker pays for it."""
 
 
-def execute_run(base: str, run: CampaignRun) -> dict[str, Any]:
+def execute_run(base: str, run: CampaignRun, probe_s: float | None = None) -> dict[str, Any]:
     """One campaign run in a worker: build, simulate (log in memory, no figures), its row. Never raises: an
-    exception becomes status ``failed`` with the error."""
+    exception becomes status ``failed`` with the error. A probe (``probe_s`` [s]) builds the scenario whole and
+    simulates its first ``probe_s`` only: a row with the columns of the run, found the way every run finds them."""
     from aeroarm.sim.metrics import compute_metrics
     from aeroarm.sim.runner import run as simulate
     from aeroarm.sim.scenario import load_scenario
@@ -51,9 +72,13 @@ def execute_run(base: str, run: CampaignRun) -> dict[str, Any]:
     try:
         scenario = load_scenario(base, run.overrides)
         setup = build(scenario)
+        if probe_s is not None:
+            scenario = scenario.model_copy(update={"duration_s": min(probe_s, scenario.duration_s)})
         metrics = compute_metrics(scenario, setup.truth, simulate(scenario, None, None, setup))
         row.update(status=metrics["status"], cause=metrics["cause"], error="",
                    warnings=len(metrics["warnings"]), **flat_metrics(metrics))
+    except Terminated:  # SIGTERM where signals are handled (a probe in the client): not the run's error
+        raise
     except Exception as exc:  # recorded, never lost: the row says what went wrong
         row.update(status="failed", cause=f"{type(exc).__name__}: {exc}", error=traceback.format_exc(limit=3),
                    warnings=0)
@@ -94,10 +119,52 @@ def _number(value: Any) -> float | None:
     return number if math.isfinite(number) else None
 
 
+def results_schema(runs: Sequence[CampaignRun], metric_columns: Iterable[str]) -> pa.Schema:
+    """The one schema of every part file of a campaign's results, known before the first is written: ``run``
+    and ``seed`` int64, each ``param.COLUMN`` typed from its values in all ``runs`` (:func:`param_type`),
+    ``status``, ``cause`` and ``error`` string, ``warnings`` int64, each of ``metric_columns`` float64,
+    ``wall_time_s`` float64; any value may be null."""
+    values: dict[str, list[Any]] = {}
+    for run in runs:
+        for key, value in _run_columns(run).items():
+            values.setdefault(key, []).append(value)
+    return pa.schema([
+        ("run", pa.int64()), ("seed", pa.int64()),
+        *((name, param_type(column)) for name, column in values.items() if name.startswith("param.")),
+        ("status", pa.string()), ("cause", pa.string()), ("error", pa.string()), ("warnings", pa.int64()),
+        *((name, pa.float64()) for name in dict.fromkeys(metric_columns)),
+        ("wall_time_s", pa.float64()),
+    ])
+
+
+def param_type(values: Iterable[Any]) -> pa.DataType:
+    """A parameter column's type from its values in every run, nulls aside: bool when all are booleans, int64
+    when all are integers, float64 when all are numbers (integers and reals mixed) or all are null, string
+    otherwise: text, and values of mixed kinds (text and numbers, booleans and numbers, lists, mappings) as their
+    JSON text."""
+    present = [value for value in values if value is not None]
+    numbers = [value for value in present if isinstance(value, (int, float)) and not isinstance(value, bool)]
+    if present and all(isinstance(value, bool) for value in present):
+        return pa.bool_()
+    if len(numbers) == len(present) and all(isinstance(value, int) for value in numbers) and present:
+        return pa.int64()
+    if len(numbers) == len(present):
+        return pa.float64()
+    return pa.string()
+
+
+def probe_metric_columns(base: str, runs: Iterable[CampaignRun]) -> list[str]:
+    """The metric columns of the rows of ``runs``, each simulated for :data:`PROBE_S` here by
+    :func:`execute_run`: those of a campaign, given one run per grid point (a grid may change the controller, the
+    robot, the sensing)."""
+    return list(dict.fromkeys(name for run in runs for name in execute_run(base, run, PROBE_S)
+                              if name.startswith("metric.")))
+
+
 def read_results(directory: Path) -> pa.Table | None:
     """Every row written so far (None when there is none); part files with columns of their own are merged
     (missing columns null)."""
-    parts = sorted((directory / RESULTS).glob("part-*.parquet")) if (directory / RESULTS).is_dir() else []
+    parts = sorted((directory / RESULTS).glob(PARTS)) if (directory / RESULTS).is_dir() else []
     if not parts:
         return None
     tables = [pq.read_table(part) for part in parts]
@@ -106,23 +173,46 @@ def read_results(directory: Path) -> pa.Table | None:
 
 
 def _conform(table: pa.Table, schema: pa.Schema) -> pa.Table:
-    columns = [table.column(f.name).cast(f.type) if f.name in table.column_names else pa.nulls(len(table), f.type)
+    columns = [_cast(table.column(f.name), f.type) if f.name in table.column_names else pa.nulls(len(table), f.type)
                for f in schema]
     return pa.table(columns, schema=schema)
 
 
-class ResultWriter:
-    """Appends rows to ``DIR/results.parquet`` as part files, each written whole and then renamed into place (a
-    killed client leaves no half-written file)."""
+def _cast(column: pa.ChunkedArray, kind: pa.DataType) -> pa.ChunkedArray:
+    """``column`` as ``kind``; into a string column, values that are not text as their JSON text (as rows have
+    them: a part of an earlier version may hold a number or a mapping there)."""
+    if kind == pa.string() and not (pa.types.is_string(column.type) or pa.types.is_null(column.type)):
+        return pa.chunked_array([pa.array([_text(value) for value in column.to_pylist()], kind)])
+    return column.cast(kind)
 
-    def __init__(self, directory: Path) -> None:
+
+def _text(value: Any) -> str | None:
+    """A value of a string column: text as itself, anything else as its JSON text, null as null."""
+    return value if value is None or isinstance(value, str) else json.dumps(value)
+
+
+class ResultWriter:
+    """Appends rows to ``DIR/results.parquet`` as part files that all have one schema: ``schema`` and the
+    ``metric.*`` columns (float64) that the parts already there, or a row, bring beyond it; when it grows, every
+    part is rewritten to it. Each file is written beside the folder, then renamed into it (a killed client
+    leaves no half-written part in it; the next writer removes what it left beside)."""
+
+    def __init__(self, directory: Path, schema: pa.Schema) -> None:
+        self.directory = directory
         self.folder = directory / RESULTS
-        self.folder.mkdir(parents=True, exist_ok=True)
+        for staged in (path for pattern in STAGING for path in directory.glob(pattern)):
+            staged.unlink()
+        self.parts = sorted(self.folder.glob(PARTS))
+        self.schema = _extended(schema, (field.name for part in self.parts for field in pq.read_schema(part)))
+        self._conform_parts()  # those of an earlier invocation (or of a version that wrote parts of their own)
         self._pending: list[dict[str, Any]] = []
-        self._last = time.monotonic()
-        self._parts = len(list(self.folder.glob("part-*.parquet")))
+        self._last = -math.inf  # the first row at once, then at most FLUSH_EVERY_S apart
 
     def add(self, row: dict[str, Any]) -> None:
+        extended = _extended(self.schema, row)
+        if len(extended) > len(self.schema):  # a column the probes did not see
+            self.schema = extended
+            self._conform_parts()
         self._pending.append(row)
         if time.monotonic() - self._last >= FLUSH_EVERY_S:
             self.flush()
@@ -131,14 +221,42 @@ class ResultWriter:
         self._last = time.monotonic()
         if not self._pending:
             return
-        columns = dict.fromkeys(key for row in self._pending for key in row)  # every row's, in order
-        table = pa.Table.from_pydict({key: [row.get(key) for row in self._pending] for key in columns})
-        final = self.folder / f"part-{self._parts:05d}-{uuid.uuid4().hex[:8]}.parquet"
-        staging = final.with_suffix(".tmp")
-        pq.write_table(table, staging)
-        os.replace(staging, final)
-        self._parts += 1
+        self.folder.mkdir(exist_ok=True)
+        part = self.folder / f"part-{len(self.parts):05d}-{uuid.uuid4().hex[:8]}.parquet"
+        self._write(_rows_table(self._pending, self.schema), part)
+        self.parts.append(part)
         self._pending = []
+
+    def _conform_parts(self) -> None:
+        for part in self.parts:
+            if not pq.read_schema(part).equals(self.schema):
+                self._write(_conform(pq.read_table(part), self.schema), part)
+
+    def _write(self, table: pa.Table, part: Path) -> None:
+        staged = self.directory / f".{part.name}.tmp"
+        pq.write_table(table, staged)
+        os.replace(staged, part)
+
+
+def _extended(schema: pa.Schema, names: Iterable[str]) -> pa.Schema:
+    """``schema`` with the columns of ``names`` it lacks, float64 (metric columns: no other can be missing)."""
+    known = set(schema.names)
+    for name in dict.fromkeys(names):
+        if name not in known:
+            if not name.startswith("metric."):
+                raise ValueError(f"{name}: not a column of a campaign's results")
+            schema = schema.append(pa.field(name, pa.float64()))
+    return schema
+
+
+def _rows_table(rows: list[dict[str, Any]], schema: pa.Schema) -> pa.Table:
+    """``rows`` as a table of ``schema``: a column that a row lacks is null there; a string column's values that
+    are not text are their JSON text."""
+    def cells(name: str, kind: pa.DataType) -> list[Any]:
+        values = [row.get(name) for row in rows]
+        return [_text(value) for value in values] if kind == pa.string() else values
+
+    return pa.table([pa.array(cells(field.name, field.type), field.type) for field in schema], schema=schema)
 
 
 def prepare(spec: CampaignSpec, folder: Path) -> tuple[str, list[CampaignRun]]:
@@ -159,40 +277,45 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
                  ) -> dict[str, Any]:
     """Run every run of ``spec`` that has no row in ``out`` yet; ``on_row(row, done, total)`` after each. Returns
     the campaign's timing: runs done now and before, wall time, workers, serial-equivalent time (also appended
-    to ``out/timings.jsonl`` when runs ran)."""
-    from distributed import Client, LocalCluster, as_completed
+    to ``out/timings.jsonl`` when runs ran). A ``scheduler`` that does not answer is an InputError, before the
+    scenarios are checked."""
+    from distributed import as_completed
 
-    base, runs = prepare(spec, folder)
-    _claim(out, spec)
-    existing = read_results(out)
-    done_before = set(existing.column("run").to_pylist()) if existing is not None else set()
-    pending = [run for run in runs if run.index not in done_before]
-    writer = ResultWriter(out)
-    serial, ran = 0.0, 0
-    with _client(Client, LocalCluster, workers, scheduler) as client:
+    with ExitStack() as stack:
+        remote = None if scheduler is None else stack.enter_context(_remote_client(scheduler))
+        base, runs = prepare(spec, folder)
+        _claim(out, spec)
+        # The metric columns, from one short probe per grid point (runs are grid point by grid point).
+        writer = ResultWriter(out, results_schema(runs, probe_metric_columns(base, runs[::spec.runs])))
+        existing = read_results(out)
+        done_before = set(existing.column("run").to_pylist()) if existing is not None else set()
+        pending = [run for run in runs if run.index not in done_before]
+        client = remote if remote is not None else stack.enter_context(_local_client(workers))
         n_workers = len(client.scheduler_info()["workers"])
+        serial, ran = 0.0, 0
         start = time.perf_counter()  # the campaign's wall time, from the moment its workers are there
         futures = {client.submit(execute_run, base, run, key=f"aeroarm-{spec.name}-{run.index}-{uuid.uuid4().hex[:8]}",
                                  pure=False): run for run in pending}
         try:
             for future in as_completed(list(futures)):
                 row = _row_of(future, futures[future])
-                serial += row["wall_time_s"]
-                ran += 1
-                writer.add(row)
+                with _signals_deferred():  # a row is counted in the timing when, and only when, it is written
+                    writer.add(row)
+                    serial += row["wall_time_s"]
+                    ran += 1
                 if on_row is not None:
                     on_row(row, len(done_before) + ran, len(runs))
-        finally:  # interrupted or not: the rows so far, and the timing of the runs they hold
-            writer.flush()
-            for future in futures:
-                future.cancel()
-            wall = time.perf_counter() - start
-            timing = {"runs": len(runs), "ran": ran, "before": len(done_before), "wall_time_s": wall,
-                      "workers": n_workers, "serial_time_s": serial,
-                      "parallel_efficiency": serial / (n_workers * wall) if ran and wall > 0 else None}
-            if ran:
-                with (out / TIMINGS).open("a") as file:
-                    file.write(json.dumps(timing) + "\n")
+        finally:  # interrupted or not (a second signal waits): the rows so far, the timing of the runs they hold
+            with _signals_deferred():
+                writer.flush()
+                client.cancel(list(futures))
+                wall = time.perf_counter() - start
+                timing = {"runs": len(runs), "ran": ran, "before": len(done_before), "wall_time_s": wall,
+                          "workers": n_workers, "serial_time_s": serial,
+                          "parallel_efficiency": serial / (n_workers * wall) if ran and wall > 0 else None}
+                if ran:
+                    with (out / TIMINGS).open("a") as file:
+                        file.write(json.dumps(timing) + "\n")
     return timing
 
 
@@ -220,21 +343,81 @@ def _row_of(future: Any, run: CampaignRun) -> dict[str, Any]:
                 "warnings": 0, "wall_time_s": 0.0}
 
 
-class _client:
-    """A Dask client on ``scheduler``, or on a local cluster of ``workers`` processes (default: one per core)."""
+@contextmanager
+def _remote_client(address: str) -> Iterator[Any]:
+    """A client of the Dask scheduler at ``address``; InputError naming it when none answers within
+    :data:`SCHEDULER_TIMEOUT_S` or the address is malformed."""
+    from distributed import Client
 
-    def __init__(self, client: type, cluster: type, workers: int | None, scheduler: str | None) -> None:
-        self._make = lambda: client(scheduler) if scheduler is not None else client(cluster(
-            n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-            dashboard_address=":0", silence_logs=logging.ERROR))
+    try:
+        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, ValueError, TypeError) as exc:  # nothing there, or not an address: bad input
+        raise InputError(f"--scheduler {address}: expected the address of a running Dask scheduler, e.g. "
+                         f"tcp://host:8786 ({exc})") from None
+    try:
+        yield client
+    finally:
+        with _signals_deferred():
+            client.close()
 
-    def __enter__(self) -> Any:
-        self.client = self._make()
-        return self.client
 
-    def __exit__(self, *exc: object) -> None:
-        cluster = getattr(self.client, "cluster", None)
-        self.client.close()
-        if cluster is not None:
-            cluster.close()
+@contextmanager
+def _local_client(workers: int | None) -> Iterator[Any]:
+    """A client of a local cluster of ``workers`` processes (default: one per core), forked from a server that
+    ignores SIGINT and SIGTERM (a worker that the nanny restarts too): the signals of the process group stop this
+    process alone, which shuts the cluster down; its log is silent (a run whose worker died is a failed row with
+    the error). A signal while the cluster starts is delivered once it is up (a cluster stopped half started
+    leaves its workers to print their errors)."""
+    import dask
+    from distributed import Client, LocalCluster
 
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}), ExitStack() as stack:
+        with _signals_deferred():
+            _start_fork_server()
+            cluster = stack.enter_context(LocalCluster(
+                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                dashboard_address=":0", silence_logs=logging.CRITICAL))
+            client = stack.enter_context(Client(cluster))
+        try:
+            yield client
+        finally:  # nor shut down halfway (the rest would wait for the interpreter's exit)
+            with _signals_deferred():
+                stack.close()
+
+
+def _start_fork_server() -> None:
+    """Start multiprocessing's fork server with SIGINT and SIGTERM ignored (from the main thread), which its
+    children inherit, and :data:`FORK_SERVER_IMPORTS` imported. Once per process (a server already running is
+    kept)."""
+    import multiprocessing
+    from multiprocessing import forkserver
+
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(FORK_SERVER_IMPORTS))
+    try:
+        previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in SIGNALS}
+    except ValueError:  # not the main thread: the workers get the default handlers
+        previous = {}
+    try:
+        forkserver.ensure_running()  # a fork and an exec: a signal in these milliseconds is lost
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM that arrive inside the block are raised again right after it, to the handlers of
+    before; in another thread than the main one (where signals cannot be handled) nothing changes."""
+    caught: list[int] = []
+    try:
+        previous = {sig: signal.signal(sig, lambda signum, _: caught.append(signum)) for sig in SIGNALS}
+    except ValueError:
+        yield
+        return
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for sig in dict.fromkeys(caught):
+            signal.raise_signal(sig)
