@@ -156,6 +156,7 @@ def _signalled(spec: Path, out: Path, signum: int) -> tuple[int, str]:
     deadline = time.monotonic() + 60
     while len(list(folder.glob("part-*.parquet"))) == before and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
+    assert process.poll() is None, process.communicate()[1].decode()  # a new row, and the campaign still runs
     os.killpg(process.pid, signum)
     _, err = process.communicate(timeout=60)
     deadline = time.monotonic() + 10
@@ -167,19 +168,21 @@ def _signalled(spec: Path, out: Path, signum: int) -> tuple[int, str]:
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads process groups from /proc")
 def test_a_signal_to_the_process_group_gives_one_line_and_a_folder_that_resumes(tmp_path: Path) -> None:
-    spec = _write_spec(tmp_path, {"name": "signals", "base": "s1-setpoint", "overrides": ["duration_s=0.5"],
-                                  "runs": 12, "seed": 2})
+    total = 40
+    # Runs enough for the campaign to go on for seconds after its first row, even on an idle machine.
+    spec = _write_spec(tmp_path, {"name": "signals", "base": "s1-setpoint", "overrides": ["duration_s=1.0"],
+                                  "runs": total, "seed": 2})
     out = tmp_path / "out"
     results = out / RESULTS
 
     def line(what: str, rows: int) -> str:
-        left = 12 - rows
-        return (f"aeroarm: {what}; {results} has the rows of {rows} of the 12 runs: the same command runs the "
+        left = total - rows
+        return (f"aeroarm: {what}; {results} has the rows of {rows} of the {total} runs: the same command runs the "
                 f"{left} other run{'' if left == 1 else 's'}\n")
 
     code, err = _signalled(spec, out, signal.SIGINT)
     first = read_results(out).num_rows
-    assert code == 130 and err == line("interrupted", first) and 1 <= first < 12
+    assert code == 130 and err == line("interrupted", first) and 1 <= first < total
 
     code, err = _signalled(spec, out, signal.SIGTERM)  # the same command: it resumes
     second = read_results(out)
@@ -192,7 +195,9 @@ def test_a_signal_to_the_process_group_gives_one_line_and_a_folder_that_resumes(
 
 
 def test_an_interrupt_before_any_row_names_no_folder(tmp_path: Path, capsys) -> None:
-    spec = _write_spec(tmp_path, {"name": "early", "base": "s1-setpoint", "runs": 300})  # seconds of checking
+    # Seconds of checking scenarios (short runs: should the signal be lost, the test still ends soon).
+    spec = _write_spec(tmp_path, {"name": "early", "base": "s1-setpoint", "overrides": ["duration_s=0.3"],
+                                  "runs": 300})
     out = tmp_path / "out"
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()

@@ -31,9 +31,9 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from aeroarm import interrupts
 from aeroarm.errors import InputError
 from aeroarm.experiments.campaign_spec import CampaignRun, CampaignSpec, base_scenario, campaign_runs, run_scenarios
-from aeroarm.interrupts import Terminated
 from aeroarm.sim.runner import build
 
 RESULTS = "results.parquet"
@@ -77,7 +77,7 @@ def execute_run(base: str, run: CampaignRun, probe_s: float | None = None) -> di
         metrics = compute_metrics(scenario, setup.truth, simulate(scenario, None, None, setup))
         row.update(status=metrics["status"], cause=metrics["cause"], error="",
                    warnings=len(metrics["warnings"]), **flat_metrics(metrics))
-    except Terminated:  # SIGTERM where signals are handled (a probe in the client): not the run's error
+    except interrupts.Terminated:  # SIGTERM where signals are handled (a probe in the client): not the run's error
         raise
     except Exception as exc:  # recorded, never lost: the row says what went wrong
         row.update(status="failed", cause=f"{type(exc).__name__}: {exc}", error=traceback.format_exc(limit=3),
@@ -290,6 +290,7 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
         existing = read_results(out)
         done_before = set(existing.column("run").to_pylist()) if existing is not None else set()
         pending = [run for run in runs if run.index not in done_before]
+        _raise_kept_signal()
         client = remote if remote is not None else stack.enter_context(_local_client(workers))
         n_workers = len(client.scheduler_info()["workers"])
         serial, ran = 0.0, 0
@@ -299,6 +300,7 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
         try:
             for future in as_completed(list(futures)):
                 row = _row_of(future, futures[future])
+                _raise_kept_signal()
                 with _signals_deferred():  # a row is counted in the timing when, and only when, it is written
                     writer.add(row)
                     serial += row["wall_time_s"]
@@ -317,6 +319,13 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
                     with (out / TIMINGS).open("a") as file:
                         file.write(json.dumps(timing) + "\n")
     return timing
+
+
+def _raise_kept_signal() -> None:
+    """Raise a signal that arrived while a finalizer ran (Python cannot raise it there: :mod:`aeroarm.interrupts`
+    keeps it), so that the campaign stops before its cluster starts or at its next row, not at its end."""
+    with interrupts.held():
+        pass
 
 
 def _claim(out: Path, spec: CampaignSpec) -> None:
