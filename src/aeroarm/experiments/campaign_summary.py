@@ -23,7 +23,8 @@ import pyarrow as pa
 from aeroarm.experiments.campaign import TIMINGS
 from aeroarm.experiments.campaign_spec import CampaignRun, CampaignSpec
 from aeroarm.io.figures import STYLE, new_figure
-from aeroarm.io.report import write_markdown_report
+from aeroarm.io.report import REPORT, write_markdown_report
+from aeroarm.io.run_dir import register_file
 
 ERRORS = {
     "base RMSE [mm]": ("metric.rmse_base_m", 1e3),
@@ -113,6 +114,11 @@ def _groups(spec: CampaignSpec, runs: list[CampaignRun], table: pa.Table) -> dic
     return {name: np.array([lab == name for lab in labels]) for name in dict.fromkeys(labels)}
 
 
+def _count(n: int, one: str, many: str | None = None) -> str:
+    """``n`` and the noun, ``one`` or ``many`` (default: ``one`` + s)."""
+    return f"{n} {one if n == 1 else many or one + 's'}"
+
+
 def _percent(count: int, total: int) -> str:
     return f"{count} ({100 * count / total:.1f} %)" if total else "0"
 
@@ -125,6 +131,8 @@ def write_summary(out: Path, spec: CampaignSpec, runs: list[CampaignRun], base: 
     for stale in [*figures.glob("*.png"), *(out / RERUNS).glob("run-*.yaml")]:  # an earlier summary's
         stale.unlink()
     figures.mkdir(parents=True, exist_ok=True)
+    for name in ("summary.md", REPORT, "figures/ecdf.png", "figures/parameters.png"):  # listed before written
+        register_file(out / name)
     status = table.column("status").to_pylist()
     failed = np.array([s != "ok" for s in status])
     groups = _groups(spec, runs, table)
@@ -135,8 +143,8 @@ def write_summary(out: Path, spec: CampaignSpec, runs: list[CampaignRun], base: 
              f"{int((~failed).sum())} ok ({100 * (~failed).mean():.1f} %).", ""]
     timings = [json.loads(line) for line in (out / TIMINGS).read_text().splitlines()] if (out / TIMINGS).is_file() else []
     for timing in timings:  # every invocation that ran runs (a resumed campaign has several)
-        lines += [f"An invocation ran {timing['ran']} runs in {timing['wall_time_s']:.1f} s on {timing['workers']} "
-                  f"worker processes: serial-equivalent {timing['serial_time_s']:.1f} s (the sum of the runs' wall "
+        lines += [f"An invocation ran {_count(timing['ran'], 'run')} in {timing['wall_time_s']:.1f} s on "
+                  f"{_count(timing['workers'], 'worker process', 'worker processes')}: serial-equivalent {timing['serial_time_s']:.1f} s (the sum of the runs' wall "
                   f"times), parallel efficiency {timing['parallel_efficiency']:.2f} (serial-equivalent / (workers × "
                   "wall time)).", ""]
     lines += _status_table(table, status, groups)
@@ -293,6 +301,7 @@ def _worst_runs(out: Path, campaign: str, table: pa.Table, runs: list[CampaignRu
         for i in order[:WORST_LISTED]:
             run = by_index[indices[i]]
             scenario = out / RERUNS / f"run-{run.index}.yaml"
+            register_file(scenario)
             scenario.write_text(scenario_yaml(load_scenario(base, [*run.overrides, f"name={campaign}-run-{run.index}"])))
             cause = f" ({causes[i]})" if causes[i] else ""
             value = f"{worst[i]:.2f}" if np.isfinite(worst[i]) else "–"

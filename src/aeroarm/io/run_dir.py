@@ -19,7 +19,7 @@ import shutil
 import sys
 import tempfile
 import uuid
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -178,8 +178,9 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
 def grown_directory(out: Path, kind: str) -> Iterator[Path]:
     """``out`` as an output of ``kind`` grown in place (a campaign's, which the same command resumes): checked
     (:func:`check_output_directory`), made with its manifest when new. Each file written into it is listed with
-    :func:`register_file` before it is renamed into place. On any error (Ctrl-C included) a folder made here that
-    holds none of aeroarm's files yet is removed again, with any parent folder made for it."""
+    :func:`register_file` before it is renamed into place. However the block ends (an error, Ctrl-C, a command
+    that stops early), a folder made here that holds none of aeroarm's files is removed again, with any parent
+    folder made for it."""
     out = check_output_directory(out, kind)
     made = [p for p in (out, *out.parents) if not p.exists()]
     try:
@@ -191,11 +192,22 @@ def grown_directory(out: Path, kind: str) -> Iterator[Path]:
         raise InputError(f"--out {out}: cannot write in {out.parent} ({exc.strerror or exc})") from exc
     try:
         yield out
-    except BaseException:
+    finally:
         if made and not _files(out):
             (out / MANIFEST).unlink(missing_ok=True)
             _remove_empty(made)
-        raise
+
+
+def adopt_directory(out: Path, kind: str, entries: Collection[str]) -> bool:
+    """Give ``out``, an output of ``kind`` that an earlier aeroarm wrote without a manifest, its manifest (every
+    file below it listed) when it has none and holds nothing at its top but ``entries``; True when it did."""
+    if not out.is_dir() or (out / MANIFEST).exists():
+        return False
+    top = os.listdir(out)
+    if not top or not set(top) <= set(entries):
+        return False
+    _write_manifest(out, {"kind": kind, "entries": sorted(top), "files": _files(out)})
+    return True
 
 
 def _write_manifest(folder: Path, manifest: dict) -> None:
