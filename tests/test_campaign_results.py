@@ -26,7 +26,7 @@ import yaml
 
 from aeroarm.cli import main
 from aeroarm.experiments.campaign import RESULTS, ResultWriter, read_results, results_schema
-from aeroarm.experiments.campaign_spec import CampaignRun, campaign_runs, load_campaign
+from aeroarm.experiments.campaign_spec import CampaignRun
 
 MIXED = {
     "name": "mixed",

@@ -14,7 +14,6 @@ from aeroarm.model import ControllerModel
 from aeroarm.plant import MujocoPlant
 from aeroarm.robot.allocation import Allocation
 from aeroarm.robot.description import Inertial
-from aeroarm.robot.loader import load_robot
 from aeroarm.sim.metrics import disturbance_metrics
 from aeroarm.sim.runner import build, run
 from aeroarm.sim.scenario import load_scenario
@@ -244,7 +243,6 @@ def test_a_known_payload_joins_the_controller_model_and_leaves_it_at_release(kin
     """Told of a 0.3 kg payload 5 cm along the end-effector frame's x, the controller's model weighs
     m_model + 0.3 kg and its gravity torque on the last joint grows by the payload's moment; told of the
     release, it is the nominal model again."""
-    from aeroarm.robot.description import Inertial
     scenario = load_scenario("s1-setpoint", [f"controller.type={kind}"])
     setup = build(scenario)
     controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)

@@ -192,7 +192,7 @@ def _campaign(args: argparse.Namespace) -> int:
 
             table = read_results(out)
             summary = write_summary(out, spec, campaign_runs(spec), base_scenario(spec, folder), table)
-        except (Exception, KeyboardInterrupt):
+        except (Exception, KeyboardInterrupt, interrupts.Terminated):
             if interrupts.received() is None:
                 raise
     signum = interrupts.received()  # also a signal that library code turned into another exception, or swallowed
@@ -589,7 +589,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with interrupts.installed(restore=argv is not None):
         try:
             return handler(args)
-        except (Exception, KeyboardInterrupt) as exc:
+        except (Exception, KeyboardInterrupt, interrupts.Terminated) as exc:
             interrupts.commit()  # nothing more will be written: a second Ctrl-C must not interrupt the report
             outcome = _outcome(exc)
             if outcome is None:

@@ -18,8 +18,9 @@ from contextlib import contextmanager
 from types import FrameType
 
 
-class Terminated(Exception):
-    """SIGTERM (``kill``, ``timeout``, a batch scheduler), raised where the program is so that cleanup runs."""
+class Terminated(BaseException):
+    """SIGTERM (``kill``, ``timeout``, a batch scheduler), raised where the program is so that cleanup runs; like
+    ``KeyboardInterrupt`` not an ``Exception``, so that no ``except Exception`` takes it for an error."""
 
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -100,3 +101,30 @@ def commit() -> None:
                 signal.signal(sig, signal.SIG_IGN)
         except ValueError:  # not the main thread: the handler ignores them instead
             pass
+
+
+def check() -> None:
+    """Raise a signal that arrived while a finalizer ran (Python cannot raise it there; it is kept), so that long
+    work stops at its next step rather than at its end."""
+    with held():
+        pass
+
+
+@contextmanager
+def deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM that arrive inside the block are raised again right after it, to the handlers of
+    before (a step that must not be cut in half, such as writing a row); in another thread than the main one
+    (where signals cannot be handled) nothing changes."""
+    caught: list[int] = []
+    try:
+        previous = {sig: signal.signal(sig, lambda signum, _: caught.append(signum)) for sig in SIGNALS}
+    except ValueError:
+        yield
+        return
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for sig in dict.fromkeys(caught):
+            signal.raise_signal(sig)

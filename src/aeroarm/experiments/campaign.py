@@ -58,7 +58,6 @@ PROBE_S = 0.02
 """Simulated time [s] of the probe runs that find a campaign's metric columns before its first part is written."""
 SCHEDULER_TIMEOUT_S = 5.0
 """How long a ``scheduler`` address has to answer."""
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
 FORK_SERVER_IMPORTS = ("distributed", "aeroarm.experiments.campaign", "aeroarm.sim.metrics", "aeroarm.sim.runner")
 """What the server that forks the local workers imports, once: no worker pays for it."""
 
@@ -81,8 +80,6 @@ def execute_run(base: str, run: CampaignRun, probe_s: float | None = None) -> di
         metrics = compute_metrics(scenario, setup.truth, simulate(scenario, None, None, setup))
         row.update(status=metrics["status"], cause=metrics["cause"], error="",
                    warnings=len(metrics["warnings"]), **flat_metrics(metrics))
-    except interrupts.Terminated:  # SIGTERM where signals are handled (a probe in the client): not the run's error
-        raise
     except Exception as exc:  # recorded, never lost: the row says what went wrong
         row.update(status="failed", cause=f"{type(exc).__name__}: {exc}", error=traceback.format_exc(limit=3),
                    warnings=0)
@@ -319,7 +316,7 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
         # The metric columns, from one short probe per grid point (runs are grid point by grid point).
         writer = ResultWriter(out, results_schema(runs, probe_metric_columns(base, runs[::spec.runs])))
         pending = [run for run in runs if run.index not in done_before]
-        _raise_kept_signal()
+        interrupts.check()
         client = remote if remote is not None else stack.enter_context(_local_client(workers))
         n_workers = len(client.scheduler_info()["workers"])
         serial, ran = 0.0, 0
@@ -329,15 +326,15 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
         try:
             for future in as_completed(list(futures)):
                 row = _row_of(future, futures[future])
-                _raise_kept_signal()
-                with _signals_deferred():  # a row is counted in the timing when, and only when, it is written
+                interrupts.check()
+                with interrupts.deferred():  # a row is counted in the timing when, and only when, it is written
                     writer.add(row)
                     serial += row["wall_time_s"]
                     ran += 1
                 if on_row is not None:
                     on_row(row, len(done_before) + ran, len(runs))
         finally:  # interrupted or not (a second signal waits): the rows so far, the timing of the runs they hold
-            with _signals_deferred():
+            with interrupts.deferred():
                 writer.flush()
                 client.cancel(list(futures))
                 wall = time.perf_counter() - start
@@ -349,13 +346,6 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
                     with (out / TIMINGS).open("a") as file:
                         file.write(json.dumps(timing) + "\n")
     return timing
-
-
-def _raise_kept_signal() -> None:
-    """Raise a signal that arrived while a finalizer ran (Python cannot raise it there: :mod:`aeroarm.interrupts`
-    keeps it), so that the campaign stops before its cluster starts or at its next row, not at its end."""
-    with interrupts.held():
-        pass
 
 
 def adopt_earlier_folder(out: Path) -> None:
@@ -404,7 +394,7 @@ def _remote_client(address: str) -> Iterator[Any]:
     try:
         yield client
     finally:
-        with _signals_deferred():
+        with interrupts.deferred():
             client.close()
 
 
@@ -419,7 +409,7 @@ def _local_client(workers: int | None) -> Iterator[Any]:
     from distributed import Client, LocalCluster
 
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}), ExitStack() as stack:
-        with _signals_deferred():
+        with interrupts.deferred():
             _start_fork_server()
             cluster = stack.enter_context(LocalCluster(
                 n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
@@ -428,7 +418,7 @@ def _local_client(workers: int | None) -> Iterator[Any]:
         try:
             yield client
         finally:  # nor shut down halfway (the rest would wait for the interpreter's exit)
-            with _signals_deferred():
+            with interrupts.deferred():
                 stack.close()
 
 
@@ -441,7 +431,7 @@ def _start_fork_server() -> None:
 
     multiprocessing.get_context("forkserver").set_forkserver_preload(list(FORK_SERVER_IMPORTS))
     try:
-        previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in SIGNALS}
+        previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in interrupts.SIGNALS}
     except ValueError:  # not the main thread: the workers get the default handlers
         previous = {}
     try:
@@ -451,20 +441,3 @@ def _start_fork_server() -> None:
             signal.signal(sig, handler)
 
 
-@contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM that arrive inside the block are raised again right after it, to the handlers of
-    before; in another thread than the main one (where signals cannot be handled) nothing changes."""
-    caught: list[int] = []
-    try:
-        previous = {sig: signal.signal(sig, lambda signum, _: caught.append(signum)) for sig in SIGNALS}
-    except ValueError:
-        yield
-        return
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        for sig in dict.fromkeys(caught):
-            signal.raise_signal(sig)
