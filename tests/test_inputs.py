@@ -131,19 +131,20 @@ def _without_root_override() -> tuple[str, ...]:
     return ("setpriv", "--inh-caps=-dac_override,-dac_read_search", "--bounding-set=-dac_override,-dac_read_search")
 
 
-def test_out_in_a_read_only_folder_fails_before_simulating(tmp_path: Path) -> None:
+@pytest.mark.parametrize("command", [("run", "s2-tracking"), ("campaign", "robustness")])
+def test_out_in_a_read_only_folder_fails_before_simulating(tmp_path: Path, command: tuple[str, ...]) -> None:
     prefix = _without_root_override()
     locked = tmp_path / "locked"
     locked.mkdir()
     locked.chmod(0o555)
     try:
         started = time.perf_counter()
-        result = run_cli("run", "s2-tracking", "--out", str(locked / "run"), prefix=prefix)
+        result = run_cli(*command, "--out", str(locked / "out"), "--quiet", prefix=prefix)
         elapsed = time.perf_counter() - started
     finally:
         locked.chmod(0o755)
     assert_one_line_error(result, "--out", "cannot write in", "locked")
-    assert elapsed < 30.0  # the 40 s scenario was not simulated first (it takes longer than that here)
+    assert elapsed < 30.0  # the 40 s scenario, the 400 runs' checks were not done first
     assert list(locked.iterdir()) == []
 
 
