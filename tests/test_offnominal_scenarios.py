@@ -1,13 +1,12 @@
 """The bundled off-nominal scenarios end as the README says: s5-s8 ok within their limits with both profiles and
 the end effector back within 2 mm; the hexarotor keeps tracking through a known rotor loss; the unaware one ends
-with an honest status and cause. The runs go through the same run directories as ``aeroarm run`` (two workers)."""
+with an honest status and cause. The runs go through the same run directories as ``aeroarm run`` (two local workers)."""
 
 from __future__ import annotations
 
 import pytest
 
-from aeroarm.experiments.parallel import Job, run_jobs
-from aeroarm.sim.runner import build
+from aeroarm.experiments.execution import checked_jobs, run_jobs
 from aeroarm.sim.scenario import load_scenario
 
 pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
@@ -21,11 +20,8 @@ RUNS["s9/unaware"] = ("s9-hex-rotor-loss", ["disturbances.0.known_to_controller=
 @pytest.fixture(scope="module")
 def metrics(tmp_path_factory) -> dict[str, dict]:
     out = tmp_path_factory.mktemp("offnominal")
-    jobs = []
-    for key, (name, overrides) in RUNS.items():
-        scenario = load_scenario(name, overrides)
-        jobs.append(Job(key, out / key.replace("/", "-"), scenario, build(scenario)))
-    return run_jobs(jobs, workers=2)
+    scenarios = {key: load_scenario(name, overrides) for key, (name, overrides) in RUNS.items()}
+    return run_jobs(lambda: checked_jobs(out, scenarios), workers=2)[1]
 
 
 @pytest.mark.parametrize("key", [key for key in RUNS if not key.startswith("s9")])

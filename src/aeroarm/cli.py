@@ -119,7 +119,8 @@ def _reproduce(args: argparse.Namespace) -> int:
             print(f"  {key:<32} {metrics['status']:<8} {metrics['wall_time_s']:6.1f} s", file=sys.stderr)
 
     with staged_directory(out, "reproduce") as staging:
-        metrics = run_all(staging, EXPERIMENTS, list(args.set or []), workers=args.workers, done=done)
+        metrics = run_all(staging, EXPERIMENTS, list(args.set or []), workers=args.workers, done=done,
+                          scheduler=args.scheduler)
         if args.video:  # one clip per comparison, its runs side by side
             for stem, _, runs in comparisons(EXPERIMENTS):
                 _write_video([staging / "runs" / key for key in runs.values()], staging / "videos" / f"{stem}.mp4",
@@ -287,7 +288,8 @@ def _compare(args: argparse.Namespace) -> int:
             print(f"  {kind:<20} {metrics['status']:<8} {metrics['wall_time_s']:6.1f} s", file=sys.stderr)
 
     with staged_directory(out, "compare") as staging:
-        metrics, robot = run_comparison(staging, scenarios, workers=args.workers, done=done)
+        metrics, robot = run_comparison(staging, scenarios, workers=args.workers, done=done,
+                                        scheduler=args.scheduler)
         if args.video:  # the controllers side by side
             _write_video([staging / "runs" / kind for kind in metrics], staging / "video.mp4", args)
         write_report(staging, name, metrics, robot, disturbance_windows(first))
@@ -447,6 +449,12 @@ def _frame_size(text: str) -> tuple[int, int]:
     return int(width), int(height)
 
 
+def _scheduler_argument(parser: argparse.ArgumentParser) -> None:
+    """The option of every command that runs many runs (:mod:`aeroarm.experiments.execution`)."""
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run on an existing Dask scheduler (e.g. tcp://host:8786) instead of local workers")
+
+
 def _video_arguments(parser: argparse.ArgumentParser) -> None:
     """The options every command that renders a video takes (bounds: docs/visualisation.md)."""
     from aeroarm.viz.video import FPS_RANGE, SPEED_RANGE  # a light import: no numpy, no MuJoCo
@@ -502,6 +510,7 @@ def build_parser() -> argparse.ArgumentParser:
                            help="override a field in every experiment, e.g. uncertainty.mass_scale=0.8")
     reproduce.add_argument("--json", action="store_true", help="print all metrics as JSON on the last line")
     reproduce.add_argument("--workers", type=_positive_int, default=2, help="parallel simulations (default 2)")
+    _scheduler_argument(reproduce)
     reproduce.add_argument("--quiet", action="store_true", help="no per-run progress lines")
     reproduce.add_argument("--video", action="store_true", help="also render one clip per comparison, runs side by "
                            "side, into DIR/videos/")
@@ -518,6 +527,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", default=None, help="output directory (default runs/compare-NAME)")
     compare.add_argument("--json", action="store_true", help="print all metrics as JSON on the last line")
     compare.add_argument("--workers", type=_positive_int, default=2, help="parallel simulations (default 2)")
+    _scheduler_argument(compare)
     compare.add_argument("--quiet", action="store_true", help="no per-run progress lines")
     compare.add_argument("--video", action="store_true", help="also render DIR/video.mp4, the controllers side by side")
     _video_arguments(compare)
@@ -534,8 +544,7 @@ def build_parser() -> argparse.ArgumentParser:
     campaign.add_argument("spec", help="campaign YAML file")
     campaign.add_argument("--workers", type=_positive_int, default=None,
                           help="local Dask worker processes (default: one per core)")
-    campaign.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                          help="submit to an existing Dask scheduler (e.g. tcp://host:8786) instead")
+    _scheduler_argument(campaign)
     campaign.add_argument("--out", default=None, metavar="DIR", help="results folder (default campaigns/NAME); "
                           "the same command on the same folder resumes")
     campaign.add_argument("--json", action="store_true", help="print the outcome as JSON")

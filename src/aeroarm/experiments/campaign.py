@@ -16,15 +16,13 @@ workers down; a worker whose client dies exits with it.
 from __future__ import annotations
 
 import json
-import logging
 import math
 import os
-import signal
 import time
 import traceback
 import uuid
-from collections.abc import Callable, Collection, Iterable, Iterator, Mapping, Sequence
-from contextlib import ExitStack, contextmanager
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -33,6 +31,7 @@ import pyarrow.parquet as pq
 
 from aeroarm import interrupts
 from aeroarm.errors import InputError
+from aeroarm.experiments.execution import local_client, remote_client
 from aeroarm.io.run_dir import PARTIAL, adopt_directory, register_file
 from aeroarm.experiments.campaign_spec import (CampaignRun, CampaignRuns, CampaignSpec, base_scenario, campaign_runs,
                                                run_scenario)
@@ -56,10 +55,6 @@ ENTRIES = frozenset({SPEC_COPY, RESULTS, TIMINGS, "summary.md", "figures", "reru
 """What a campaign folder holds."""
 PROBE_S = 0.02
 """Simulated time [s] of the probe runs that find a campaign's metric columns before its first part is written."""
-SCHEDULER_TIMEOUT_S = 5.0
-"""How long a ``scheduler`` address has to answer."""
-FORK_SERVER_IMPORTS = ("distributed", "aeroarm.experiments.campaign", "aeroarm.sim.metrics", "aeroarm.sim.runner")
-"""What the server that forks the local workers imports, once: no worker pays for it."""
 
 
 def execute_run(base: str, run: CampaignRun, probe_s: float | None = None) -> dict[str, Any]:
@@ -308,7 +303,7 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
     from distributed import as_completed
 
     with ExitStack() as stack:
-        remote = None if scheduler is None else stack.enter_context(_remote_client(scheduler))
+        remote = None if scheduler is None else stack.enter_context(remote_client(scheduler))
         existing = read_results(out)
         done_before = set(existing.column("run").to_pylist()) if existing is not None else set()
         base, runs = prepare(spec, folder, done_before, checked)
@@ -317,7 +312,7 @@ def run_campaign(spec: CampaignSpec, folder: Path, out: Path, workers: int | Non
         writer = ResultWriter(out, results_schema(runs, probe_metric_columns(base, runs[::spec.runs])))
         pending = [run for run in runs if run.index not in done_before]
         interrupts.check()
-        client = remote if remote is not None else stack.enter_context(_local_client(workers))
+        client = remote if remote is not None else stack.enter_context(local_client(workers))
         n_workers = len(client.scheduler_info()["workers"])
         serial, ran = 0.0, 0
         start = time.perf_counter()  # the campaign's wall time, from the moment its workers are there
@@ -378,66 +373,5 @@ def _row_of(future: Any, run: CampaignRun) -> dict[str, Any]:
     except Exception as exc:
         return {**_run_columns(run), "status": "failed", "cause": f"{type(exc).__name__}: {exc}", "error": repr(exc),
                 "warnings": 0, "wall_time_s": 0.0}
-
-
-@contextmanager
-def _remote_client(address: str) -> Iterator[Any]:
-    """A client of the Dask scheduler at ``address``; InputError naming it when none answers within
-    :data:`SCHEDULER_TIMEOUT_S` or the address is malformed."""
-    from distributed import Client
-
-    try:
-        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
-    except (OSError, ValueError, TypeError) as exc:  # nothing there, or not an address: bad input
-        raise InputError(f"--scheduler {address}: expected the address of a running Dask scheduler, e.g. "
-                         f"tcp://host:8786 ({exc})") from None
-    try:
-        yield client
-    finally:
-        with interrupts.deferred():
-            client.close()
-
-
-@contextmanager
-def _local_client(workers: int | None) -> Iterator[Any]:
-    """A client of a local cluster of ``workers`` processes (default: one per core), forked from a server that
-    ignores SIGINT and SIGTERM (a worker that the nanny restarts too): the signals of the process group stop this
-    process alone, which shuts the cluster down; its log is silent (a run whose worker died is a failed row with
-    the error). A signal while the cluster starts is delivered once it is up (a cluster stopped half started
-    leaves its workers to print their errors)."""
-    import dask
-    from distributed import Client, LocalCluster
-
-    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}), ExitStack() as stack:
-        with interrupts.deferred():
-            _start_fork_server()
-            cluster = stack.enter_context(LocalCluster(
-                n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                dashboard_address=":0", silence_logs=logging.CRITICAL))
-            client = stack.enter_context(Client(cluster))
-        try:
-            yield client
-        finally:  # nor shut down halfway (the rest would wait for the interpreter's exit)
-            with interrupts.deferred():
-                stack.close()
-
-
-def _start_fork_server() -> None:
-    """Start multiprocessing's fork server with SIGINT and SIGTERM ignored (from the main thread), which its
-    children inherit, and :data:`FORK_SERVER_IMPORTS` imported. Once per process (a server already running is
-    kept)."""
-    import multiprocessing
-    from multiprocessing import forkserver
-
-    multiprocessing.get_context("forkserver").set_forkserver_preload(list(FORK_SERVER_IMPORTS))
-    try:
-        previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in interrupts.SIGNALS}
-    except ValueError:  # not the main thread: the workers get the default handlers
-        previous = {}
-    try:
-        forkserver.ensure_running()  # a fork and an exec: a signal in these milliseconds is lost
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from aeroarm.control.spec import CONFIGS, CONTROLLER_TYPES
 from aeroarm.errors import InputError
-from aeroarm.experiments.parallel import Job, run_jobs
+from aeroarm.experiments.execution import checked_jobs, run_jobs
 from aeroarm.io.figures import Window, write_comparison
 from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
@@ -67,15 +67,12 @@ def _controller_field(item: str) -> str | None:
 
 
 def run_comparison(out: Path, scenarios: dict[str, Scenario], workers: int = 2,
-                   done: Callable[[str, dict], None] | None = None) -> tuple[dict[str, dict], RobotDescription]:
-    """Run every scenario into ``out/runs/TYPE``; the metrics by type and the true robot. All are built (and so
-    checked) before the first run starts."""
-    from aeroarm.sim.preflight import check_disk
-    from aeroarm.sim.runner import build  # here: the command chooses a video backend before MuJoCo loads
-
-    jobs = [Job(kind, out / "runs" / kind, scenario, build(scenario)) for kind, scenario in scenarios.items()]
-    check_disk([job.setup.footprint for job in jobs], out)
-    return run_jobs(jobs, workers, done), jobs[0].setup.truth
+                   done: Callable[[str, dict], None] | None = None,
+                   scheduler: str | None = None) -> tuple[dict[str, dict], RobotDescription]:
+    """Run every scenario into ``out/runs/TYPE`` (on ``workers`` local processes or the Dask ``scheduler``); the
+    metrics by type and the true robot. All are built (and so checked) before the first run starts."""
+    jobs, metrics = run_jobs(lambda: checked_jobs(out, scenarios), workers, done, scheduler)
+    return metrics, jobs[0].setup.truth
 
 
 def _mm(values: list[float] | None) -> str:

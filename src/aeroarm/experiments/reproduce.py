@@ -13,7 +13,7 @@ from aeroarm.errors import InputError
 from aeroarm.io.figures import write_comparison
 from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
-from aeroarm.experiments.parallel import Job, run_jobs
+from aeroarm.experiments.execution import checked_jobs, run_jobs
 from aeroarm.sim.scenario import Scenario, load_scenario
 
 
@@ -54,22 +54,19 @@ def experiment_scenario(experiment: Experiment, overrides: list[str]) -> Scenari
 
 
 def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overrides: list[str] = (),
-            workers: int = 2, done: Callable[[str, dict], None] | None = None) -> dict[str, dict]:
+            workers: int = 2, done: Callable[[str, dict], None] | None = None,
+            scheduler: str | None = None) -> dict[str, dict]:
     """Metrics by experiment key (in the order of ``experiments``); run directories in ``out/runs/KEY``.
-    ``overrides`` (``key=value``) apply to every experiment; ``done(key, metrics)`` is called as each finishes."""
+    ``overrides`` (``key=value``) apply to every experiment; ``done(key, metrics)`` is called as each finishes;
+    the runs go to ``workers`` local processes or the Dask ``scheduler`` (:mod:`aeroarm.experiments.execution`)."""
     overrides = list(overrides)
     for item in overrides:
         if item.split("=", 1)[0].strip() in ("controller.type", "controller.profile", "controller.integral", "controller"):
             raise InputError(f"--set {item}: reproduce runs the paper's controller (wbc-qp) and sets "
                              "controller.profile and controller.integral itself")
     scenarios = [experiment_scenario(e, overrides) for e in experiments]
-    from aeroarm.sim.preflight import check_disk
-    from aeroarm.sim.runner import build  # here: the command chooses a video backend before MuJoCo loads
-
-    jobs = [Job(e.key, out / "runs" / e.key, scenario, build(scenario))  # bad input fails here, before any run
-            for e, scenario in zip(experiments, scenarios)]
-    check_disk([job.setup.footprint for job in jobs], out)
-    return run_jobs(jobs, workers, done)
+    return run_jobs(lambda: checked_jobs(out, {e.key: scenario for e, scenario in zip(experiments, scenarios)}),
+                    workers, done, scheduler)[1]
 
 
 def _mm(values: list[float]) -> str:
