@@ -224,3 +224,25 @@ def test_a_branched_arm_means_the_same_joints_in_plant_and_model(robot_copy: Pat
     assert result.returncode == 0, result.stderr
     metrics = json.loads(result.stdout.strip().splitlines()[-1])
     assert metrics["status"] == "ok" and metrics["final_ee_error_m"] < 0.01
+
+
+def test_ctrl_c_to_the_process_group_of_a_compare_is_one_line_and_leaves_nothing(tmp_path: Path) -> None:
+    """Its Dask workers get the terminal's SIGINT too: one line, exit 130, no staging folder, no worker left."""
+    process = subprocess.Popen([sys.executable, "-m", "aeroarm", "compare", "s2-tracking", "--out", str(tmp_path / "c"),
+                                "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    deadline = time.monotonic() + 120.0
+    while not list(tmp_path.glob(".aeroarm-partial-new-c-*")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(3.0)  # the runs are on the workers
+    os.killpg(process.pid, signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert stderr.strip().splitlines() == ["aeroarm: interrupted; nothing was written and earlier outputs are intact"]
+    from test_campaign_results import _group_alive
+
+    deadline = time.monotonic() + 10.0
+    while _group_alive(process.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _group_alive(process.pid)  # no worker, no fork server outlived the command
+    assert list(tmp_path.iterdir()) == []
