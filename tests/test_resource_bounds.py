@@ -153,7 +153,7 @@ def test_a_huge_campaign_is_refused_before_any_run_is_built(tmp_path: Path) -> N
                                     "grid": {"controller.profile": ["paper", "tuned"]}}))
     code, stderr, _ = run_cli_measured("campaign", str(path), "--out", str(tmp_path / "out"))
     assert code == 2
-    assert_one_line(stderr, "huge.yaml: runs: 1,000,000,000 runs at each of 2 grid points make 2,000,000,000 runs",
+    assert_one_line(stderr, "huge.yaml: runs: 1,000,000,000 runs at each of 2 grid points make 2,000,000,000, more than",
                     f"{MAX_RUNS:,}")
     assert not (tmp_path / "out").exists()
     with pytest.raises(InputError, match=r"campaign.yaml: grid: 1,000,000 grid points"):

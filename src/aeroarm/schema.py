@@ -7,6 +7,7 @@ input can have: |x| <= ``MAX_MAGNITUDE``. A flag is ``true`` or ``false``, not `
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Any, Union
 
 from pydantic import AfterValidator, Discriminator, Field, Tag
@@ -30,6 +31,18 @@ Flag = Annotated[bool, Field(strict=True)]
 """A boolean: YAML ``true`` or ``false`` (not a string, not a number)."""
 Vec3 = tuple[Real, Real, Real]
 """Three reals: a vector [x, y, z] in the frame its field names."""
+
+
+def _plain(name: str) -> str:
+    if not PLAIN_NAME.fullmatch(name):
+        raise ValueError(f"expected a plain name (letters, digits, '.', '_', '-'; a letter or digit first: it names a "
+                         f"folder), got {name!r}")
+    return name
+
+
+PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+PlainName = Annotated[str, Field(strict=True), AfterValidator(_plain)]
+"""A name that is also a folder's: ``runs/NAME``, ``campaigns/NAME`` (no separator, no ``..``, not absolute)."""
 
 
 def tagged_union(branches: dict[str, type], default: str | None = None) -> Any:

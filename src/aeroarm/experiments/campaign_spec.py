@@ -32,8 +32,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, field_validator, model_validator
 
 from aeroarm.errors import InputError, describe_validation_error
-from aeroarm.schema import Count, Flag, Real
-from aeroarm.sim.scenario import NAME_PATTERN, Scenario, load_scenario
+from aeroarm.schema import Count, Flag, PlainName, Real
+from aeroarm.sim.scenario import Scenario, load_scenario
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 SEED_BOUND = 2**31
@@ -213,7 +213,7 @@ class CampaignSpec(BaseModel):
     """A campaign file, validated (a field that does not exist, N <= 0 or a bad bound names itself)."""
 
     model_config = _STRICT
-    name: str = Field(pattern=NAME_PATTERN, max_length=64)
+    name: PlainName = Field(max_length=64)
     """A plain name (letters, digits, '.', '_', '-'): the default results folder is campaigns/NAME."""
     base: str
     """A bundled scenario name or a scenario file (relative to the campaign file)."""
@@ -288,8 +288,9 @@ def check_size(spec: CampaignSpec, source: str) -> None:
         raise InputError(f"{source}: grid: {points:,} grid points (the product of its lists' lengths) are more than "
                          f"the {MAX_RUNS:,} runs a campaign may have")
     if points * spec.runs > MAX_RUNS:
-        raise InputError(f"{source}: runs: {spec.runs:,} runs at each of {points:,} grid points make "
-                         f"{points * spec.runs:,} runs, more than the {MAX_RUNS:,} a campaign may have; split it")
+        at = "" if points == 1 else f" at each of {points:,} grid points"
+        raise InputError(f"{source}: runs: {spec.runs:,} runs{at} make {points * spec.runs:,}, more than the "
+                         f"{MAX_RUNS:,} a campaign may have; split it")
 
 
 def _draw_rng(seed: int, point: int, draw: int, name: str) -> np.random.Generator:

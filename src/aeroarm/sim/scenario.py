@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from aeroarm.control.config import ControllerConfig
 from aeroarm.control.spec import ControllerSpec
 from aeroarm.errors import InputError, describe_validation_error, validation_field
-from aeroarm.schema import Count, Flag, Real, Vec3
+from aeroarm.schema import Count, Flag, PlainName, Real, Vec3
 from aeroarm.tree import deep_merge, parse_yaml, set_dotted
 from aeroarm.estimation import check_gain_stability
 from aeroarm.sensors.config import check_rates, is_integer_ratio
@@ -141,7 +141,6 @@ MAX_PHYSICS_STEPS_PER_TICK = 100
 """Physics steps per loop tick are bounded: beyond this a step is far below anything the plant resolves."""
 BARRIER_GAIN_TIMES_PERIOD = 0.1
 """The exponential joint-limit barrier holds its limits for gain * control period up to this."""
-NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]*$"
 
 
 class Rates(BaseModel):
@@ -163,7 +162,7 @@ class InitialState(BaseModel):
 
 class Scenario(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    name: str = Field(pattern=NAME_PATTERN, max_length=100)
+    name: PlainName = Field(max_length=100)
     """A plain name (letters, digits, '.', '_', '-'): the default output folder is runs/NAME."""
     robot: str = "default"
     reference: ReferenceSpec = ReferenceSpec()
