@@ -111,13 +111,13 @@ def test_the_command_runs_refuses_another_specs_folder_and_names_a_bad_field(tmp
 
 
 def test_metrics_flatten_to_one_number_per_column() -> None:
-    from aeroarm.experiments.campaign import flat_metrics
+    from aeroarm.sim.records import flat_columns
 
     metrics = {"status": "ok", "rmse_base_m": [1.0, 2.0, 3.0], "qp": {"iterations_mean": 1.5, "solver": "daqp"},
                "extremes": {"joint_torque_abs_max_Nm": [0.1, 0.2]}, "final_base_error_m": float("nan"),
                "disturbances": [{"index": 0, "type": "wind", "peak_base_error_m": 0.02, "recovered": True}],
                "warnings": ["w"]}
-    assert flat_metrics(metrics) == {
+    assert flat_columns(metrics) == {
         "metric.rmse_base_m_x": 1.0, "metric.rmse_base_m_y": 2.0, "metric.rmse_base_m_z": 3.0,
         "metric.qp.iterations_mean": 1.5, "metric.extremes.joint_torque_abs_max_Nm_0": 0.1,
         "metric.extremes.joint_torque_abs_max_Nm_1": 0.2, "metric.final_base_error_m": None,

@@ -102,3 +102,21 @@ def test_staged_directory_refuses_an_unwritable_place_before_any_work(tmp_path: 
     blocker.write_text("a file, not a folder")
     with pytest.raises(InputError, match="is a file, not a folder"), staged_directory(blocker / "run", "run"):
         raise AssertionError("the body must not run")
+
+
+@pytest.mark.parametrize(("scenario", "overrides"), [
+    ("s1-setpoint", []), ("s1-setpoint", ["controller.type=geometric"]),
+    ("s1-setpoint", ["controller.type=wbc-unconstrained"]), ("s3-sensing", []), ("s9-hex-rotor-loss", ["disturbances=[]"]),
+    ("s1-setpoint", ["disturbances=[{type: wind, mean: [2, 0, 0]}, {type: payload, mass: 0.05, t_start: 0.1}]"]),
+])
+def test_every_logged_column_says_what_it_holds(tmp_path: Path, scenario: str, overrides: list[str]) -> None:
+    """Each producer of log columns (the step's state and command, each controller's diagnostics, the
+    estimators, the world) declares its columns in one place: every column of the file has its description."""
+    import h5py
+
+    import aeroarm
+
+    aeroarm.simulate(scenario, ["duration_s=0.2", *overrides], out=tmp_path / "run")
+    with h5py.File(tmp_path / "run" / "log.h5") as log:
+        undescribed = [name for name, dataset in log.items() if not dataset.attrs.get("description")]
+    assert not undescribed

@@ -13,6 +13,7 @@ on an AVX2 machine against the AVX-512 pins; a real change of the controller mov
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,7 @@ exact."""
 
 
 def _leaves(value: object, path: str = ""):
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):  # the metrics record reads as its JSON form
         for key, item in value.items():
             yield from _leaves(item, f"{path}.{key}")
     elif isinstance(value, list):

@@ -27,6 +27,8 @@ from aeroarm.experiments.run_dir import simulate_into
 from aeroarm.io.log import read_log
 from aeroarm.io.run_dir import staged_directory
 from aeroarm.sim.metrics import compute_metrics
+from aeroarm.sim.records import RunMetrics
+from aeroarm.sim.status import RunStatus
 from aeroarm.sim.runner import Setup, build, run
 from aeroarm.sim.scenario import Scenario, load_scenario
 from aeroarm.world.effect import Effect
@@ -40,21 +42,22 @@ ControllerFactory = Callable[[Scenario, Setup], Controller]
 
 @dataclass(frozen=True)
 class Result:
-    """A finished run: its scenario, metrics (as metrics.json), log columns and, when written, its run
-    directory (config.yaml, log.h5, metrics.json, figures/)."""
+    """A finished run: its scenario, metrics (a typed :class:`~aeroarm.sim.records.RunMetrics`, also readable by
+    the keys of metrics.json), log columns and, when written, its run directory (config.yaml, log.h5,
+    metrics.json, figures/)."""
 
     scenario: Scenario
-    metrics: dict
+    metrics: RunMetrics
     directory: Path | None
     _columns: dict[str, np.ndarray] | None = None
 
     @property
-    def status(self) -> str:
-        return self.metrics["status"]
+    def status(self) -> RunStatus:
+        return self.metrics.status
 
     @property
     def cause(self) -> str:
-        return self.metrics["cause"]
+        return self.metrics.cause
 
     @cached_property
     def arrays(self) -> dict[str, np.ndarray]:

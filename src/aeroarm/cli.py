@@ -22,6 +22,7 @@ from aeroarm.errors import InputError, SimulationError
 from aeroarm.versions import version_line
 
 if TYPE_CHECKING:
+    from aeroarm.sim.records import RunMetrics
     from aeroarm.viz.video import VideoInfo
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
@@ -85,19 +86,19 @@ def _run(args: argparse.Namespace) -> int:
     if args.video:
         print(f"{scenario.name}: {video.frames} frames rendered in {video.seconds:.1f} s", file=sys.stderr)
     if args.json:
-        print(json.dumps(metrics))
+        print(json.dumps(metrics.to_json()))
     else:
-        print(f"{scenario.name}: {metrics['status']} {metrics['cause']}".rstrip())
-        if metrics["rmse_base_m"] is not None:
-            print("  rmse base [mm]      " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_base_m"]))
-            print("  rmse ee (base) [mm] " + ", ".join(f"{1e3 * v:.2f}" for v in metrics["rmse_ee_base_m"]))
-            print(f"  mean |yaw error|    {metrics['mean_abs_yaw_error_rad']:.4f} rad")
-            print(f"  violations          {metrics['violations']}")
-        for warning in metrics["warnings"]:
+        print(f"{scenario.name}: {metrics.status} {metrics.cause}".rstrip())
+        if metrics.rmse_base_m is not None:
+            print("  rmse base [mm]      " + ", ".join(f"{1e3 * v:.2f}" for v in metrics.rmse_base_m))
+            print("  rmse ee (base) [mm] " + ", ".join(f"{1e3 * v:.2f}" for v in metrics.rmse_ee_base_m))
+            print(f"  mean |yaw error|    {metrics.mean_abs_yaw_error_rad:.4f} rad")
+            print(f"  violations          {metrics.violations}")
+        for warning in metrics.warnings:
             print(f"  warning             {warning}")
         print(f"  written to          {out}")
-    if metrics["status"] != "ok":
-        print(f"aeroarm: simulation {metrics['status']}: {metrics['cause']}", file=sys.stderr)
+    if not metrics.ok:
+        print(f"aeroarm: simulation {metrics.status}: {metrics.cause}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
@@ -114,9 +115,9 @@ def _reproduce(args: argparse.Namespace) -> int:
                              for _, _, runs in comparisons(EXPERIMENTS)], out / "videos")
     _video_backend(args)
 
-    def done(key: str, metrics: dict) -> None:
+    def done(key: str, metrics: RunMetrics) -> None:
         if not args.quiet:
-            print(f"  {key:<32} {metrics['status']:<8} {metrics['wall_time_s']:6.1f} s", file=sys.stderr)
+            print(f"  {key:<32} {metrics.status:<8} {metrics.wall_time_s:6.1f} s", file=sys.stderr)
 
     with staged_directory(out, "reproduce") as staging:
         metrics = run_all(staging, EXPERIMENTS, list(args.set or []), workers=args.workers, done=done,
@@ -127,9 +128,10 @@ def _reproduce(args: argparse.Namespace) -> int:
                              args)
         write_report(staging, EXPERIMENTS, metrics)
         table = (staging / "table.md").read_text()
-    failed = {k: m["cause"] for k, m in metrics.items() if m["status"] != "ok"}
+    failed = {k: m.cause for k, m in metrics.items() if not m.ok}
     if args.json:
-        print(json.dumps({"out": str(out), "table": str(out / "table.md"), "runs": metrics}))
+        print(json.dumps({"out": str(out), "table": str(out / "table.md"),
+                          "runs": {k: m.to_json() for k, m in metrics.items()}}))
     else:
         print(table)
         print(f"written to {out}")
@@ -283,9 +285,9 @@ def _compare(args: argparse.Namespace) -> int:
     _check_videos(args, [(max(s.duration_s for s in scenarios.values()), len(scenarios))], out)
     _video_backend(args)
 
-    def done(kind: str, metrics: dict) -> None:
+    def done(kind: str, metrics: RunMetrics) -> None:
         if not args.quiet:
-            print(f"  {kind:<20} {metrics['status']:<8} {metrics['wall_time_s']:6.1f} s", file=sys.stderr)
+            print(f"  {kind:<20} {metrics.status:<8} {metrics.wall_time_s:6.1f} s", file=sys.stderr)
 
     with staged_directory(out, "compare") as staging:
         metrics, robot = run_comparison(staging, scenarios, workers=args.workers, done=done,
@@ -295,13 +297,14 @@ def _compare(args: argparse.Namespace) -> int:
         write_report(staging, name, metrics, robot, disturbance_windows(first))
         table = (staging / "table.md").read_text()
     if args.json:
-        print(json.dumps({"out": str(out), "table": str(out / "table.md"), "runs": metrics}))
+        print(json.dumps({"out": str(out), "table": str(out / "table.md"),
+                          "runs": {k: m.to_json() for k, m in metrics.items()}}))
     else:
         print(table)
         print(f"written to {out}")
-    failed = {kind: m["cause"] for kind, m in metrics.items() if m["status"] != "ok"}
+    failed = {kind: m.cause for kind, m in metrics.items() if not m.ok}
     for kind, cause in failed.items():
-        print(f"aeroarm: {kind}: simulation {metrics[kind]['status']}: {cause}", file=sys.stderr)
+        print(f"aeroarm: {kind}: simulation {metrics[kind].status}: {cause}", file=sys.stderr)
     return EXIT_FAILED if failed else EXIT_OK
 
 

@@ -39,12 +39,22 @@ class Command:
     diagnostics: Mapping[str, Diagnostic] = field(default_factory=dict)
 
 
+CLIPPED_COLUMNS = {
+    "clipped_thrust": "whether clipping to the rotors' range changed the controller's thrusts at this step",
+    "clipped_joint_torque": "whether clipping to the joints' effort limits changed its joint torques",
+}
+"""The diagnostics :meth:`ActuatorLimits.clipped` adds."""
+
+
 class Controller(Protocol):
     """A controller of the whole robot. ``name`` labels it in metrics and tables; ``attrs`` are constant facts
-    about it recorded once in the log (e.g. the names of its QP rows)."""
+    about it recorded once in the log (e.g. the names of its QP rows); ``columns`` says what each key of its
+    diagnostics holds (units, frame), written beside the column in the log (a controller of one's own may leave
+    it out)."""
 
     name: str
     attrs: Mapping[str, str]
+    columns: Mapping[str, str]
 
     def reset(self, state: RobotState) -> None:
         """Start from ``state`` (at rest, t = 0)."""

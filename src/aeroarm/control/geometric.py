@@ -36,7 +36,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from aeroarm.control.controller import ActuatorLimits, Command, Conditions
+from aeroarm.control.controller import ActuatorLimits, CLIPPED_COLUMNS, Command, Conditions
 from aeroarm.control.geometric_config import GeometricConfig
 from aeroarm.conventions import BASE_ANGULAR, BASE_LINEAR, JOINTS, E3, Matrix, Vector, vee
 from aeroarm.errors import InputError, SimulationError
@@ -73,6 +73,14 @@ class GeometricController:
         self.config = config
         self.dt = dt
         self.attrs: Mapping[str, str] = {}
+        self.columns: Mapping[str, str] = {
+            **CLIPPED_COLUMNS,
+            "yaw_torque_scale": "the share a of the yaw torque the mixer kept (1: all; yaw gives way first)",
+            "attitude_error_rad": "angle of R^T R_d [rad]",
+            "collective_thrust_N": "f = f_d . R e3 [N]",
+            "joint_target": "the arm's IK joint target q_r [rad]",
+            "ik_error_m": "|p_E,d^B - p_E^B(q_r)| [m]",
+        }
         self.limits = ActuatorLimits.of(description)
         self.nominal_limits, self.nominal_model = self.limits, model
         self.mass = description.total_mass  # = M[0,0], the same at every state

@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from aeroarm.control.controller import ActuatorLimits, Command, Conditions
+from aeroarm.control.controller import ActuatorLimits, CLIPPED_COLUMNS, Command, Conditions
 from aeroarm.control.integral import IntegralAction
 from aeroarm.control.limits.limit import Limit
 from aeroarm.control.limits.wrench import AffineForce
@@ -69,6 +69,24 @@ class WholeBodyController:
     def attrs(self) -> dict[str, str]:
         """The limit each QP inequality row belongs to, in order (once the first step has built them)."""
         return {"qp_active_rows": ",".join(self._row_names)} if self._row_names else {}
+
+    @property
+    def columns(self) -> dict[str, str]:
+        """What each key of the diagnostics holds (:class:`~aeroarm.control.controller.Controller`)."""
+        return {
+            **CLIPPED_COLUMNS,
+            "integral_velocity_error": "the integral's velocity error s = nu - nu_r (as nu)",
+            "integral_saturated": "whether the integral state is at its bound",
+            "qp_iterations": "the QP solver's iterations (its own count)",
+            "qp_solve_time_us": "the QP solve's wall time [us]",
+            "qp_status": "the QP solver's exit status",
+            "qp_ok": "whether the QP was solved without a fallback",
+            "qp_fallback": "0: none; 1: joint-position rows relaxed; 2: the safe command",
+            "qp_active": "each inequality row active at the solution (rows named by the qp_active_rows attribute)",
+            **{f"active_{name}": f"rows of the {name} limit active at the solution" for name in self._inequalities},
+            **{f"task_error_{task.name}": f"the {task.name} task's error, reference - actual (its frame and units)"
+               for task in self.tasks},
+        }
 
     def reset(self, state: RobotState) -> None:
         if self.integral is not None:

@@ -21,7 +21,7 @@ import os
 import time
 import traceback
 import uuid
-from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Sequence
 from contextlib import ExitStack
 from pathlib import Path
 from typing import Any, TextIO
@@ -73,8 +73,8 @@ def execute_run(base: str, run: CampaignRun, probe_s: float | None = None) -> di
         if probe_s is not None:
             scenario = scenario.model_copy(update={"duration_s": min(probe_s, scenario.duration_s)})
         metrics = compute_metrics(scenario, setup.truth, simulate(scenario, None, None, setup))
-        row.update(status=metrics["status"], cause=metrics["cause"], error="",
-                   warnings=len(metrics["warnings"]), **flat_metrics(metrics))
+        row.update(status=metrics.status.value, cause=metrics.cause, error="",
+                   warnings=len(metrics.warnings), **metrics.columns())
     except Exception as exc:  # recorded, never lost: the row says what went wrong
         row.update(status="failed", cause=f"{type(exc).__name__}: {exc}", error=traceback.format_exc(limit=3),
                    warnings=0)
@@ -85,34 +85,6 @@ def execute_run(base: str, run: CampaignRun, probe_s: float | None = None) -> di
 def _run_columns(run: CampaignRun) -> dict[str, Any]:
     """What identifies a run in its row: index, scenario seed, and its grid and drawn values as ``param.COLUMN``."""
     return {"run": run.index, "seed": run.seed, **{f"param.{key}": value for key, value in run.columns.items()}}
-
-
-def flat_metrics(metrics: Mapping[str, Any], prefix: str = "metric.") -> dict[str, float | None]:
-    """Every number of ``metrics`` as a column: nested keys joined by dots, per-axis lists of three with
-    _x/_y/_z, other lists by index; text and the warnings left out (they have their own columns)."""
-    out: dict[str, float | None] = {}
-    for key, value in metrics.items():
-        if key in ("warnings", "status", "cause", "scenario", "seed"):
-            continue
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(flat_metrics(value, f"{name}."))
-        elif isinstance(value, list) and all(isinstance(v, Mapping) for v in value):  # per disturbance entry
-            for k, entry in enumerate(value):
-                out.update(flat_metrics(entry, f"{name}.{k}."))
-        elif isinstance(value, list):
-            labels = ("x", "y", "z") if len(value) == 3 and key.startswith("rmse") else range(len(value))
-            out.update({f"{name}_{label}": _number(v) for label, v in zip(labels, value)})
-        elif isinstance(value, bool) or isinstance(value, (int, float)) or value is None:
-            out[name] = _number(value)
-    return out
-
-
-def _number(value: Any) -> float | None:
-    if value is None or isinstance(value, (str, list, dict)):
-        return None
-    number = float(value)
-    return number if math.isfinite(number) else None
 
 
 def results_schema(runs: Sequence[CampaignRun], metric_columns: Iterable[str]) -> pa.Schema:

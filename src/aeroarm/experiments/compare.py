@@ -19,6 +19,7 @@ from aeroarm.io.figures import Window, write_comparison
 from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
 from aeroarm.robot.description import RobotDescription
+from aeroarm.sim.records import RunMetrics
 from aeroarm.sim.scenario import Scenario, load_scenario, scenario_tree
 
 
@@ -67,8 +68,8 @@ def _controller_field(item: str) -> str | None:
 
 
 def run_comparison(out: Path, scenarios: dict[str, Scenario], workers: int = 2,
-                   done: Callable[[str, dict], None] | None = None,
-                   scheduler: str | None = None) -> tuple[dict[str, dict], RobotDescription]:
+                   done: Callable[[str, RunMetrics], None] | None = None,
+                   scheduler: str | None = None) -> tuple[dict[str, RunMetrics], RobotDescription]:
     """Run every scenario into ``out/runs/TYPE`` (on ``workers`` local processes or the Dask ``scheduler``); the
     metrics by type and the true robot. All are built (and so checked) before the first run starts."""
     jobs, metrics = run_jobs(lambda: checked_jobs(out, scenarios), workers, done, scheduler)
@@ -83,7 +84,7 @@ def _groups(values: dict | None, fmt: str = "{}") -> str:
     return "—" if values is None else " / ".join(fmt.format(v) for v in values.values())
 
 
-def table_markdown(metrics: dict[str, dict]) -> str:
+def table_markdown(metrics: dict[str, RunMetrics]) -> str:
     """One row per controller: status, tracking, limits and cost."""
     header = ("| Controller | Status | RMSE base x, y, z [mm] | RMSE EE (base) x, y, z [mm] | mean abs yaw err. [rad] "
               "| final base / EE err. [mm] | violations thrust / torque / position [steps] "
@@ -107,13 +108,13 @@ def table_markdown(metrics: dict[str, dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _label(metrics: dict) -> str:
+def _label(metrics: RunMetrics) -> str:
     """A run's legend entry: the controller's name, and how and when it stopped if it is not ``ok``."""
     name = metrics["controller"]["name"]
     return name if metrics["status"] == "ok" else f"{name}: {metrics['status']} {metrics['cause'].split(':')[0]}"
 
 
-def write_report(out: Path, scenario: str, metrics: dict[str, dict], robot: RobotDescription,
+def write_report(out: Path, scenario: str, metrics: dict[str, RunMetrics], robot: RobotDescription,
                  windows: Sequence[Window] = ()) -> list[Path]:
     """``out/table.md`` and the overlay figures ``out/figures/compare_*.png`` (base, yaw, end effector, rotor
     thrusts and joint angles with their limits; the disturbance ``windows`` shaded)."""

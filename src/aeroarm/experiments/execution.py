@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 from aeroarm import interrupts
 from aeroarm.errors import InputError, SimulationError
+from aeroarm.sim.records import RunMetrics
 from aeroarm.sim.scenario import Scenario
 
 if TYPE_CHECKING:
@@ -64,8 +65,8 @@ def checked_jobs(out: Path, scenarios: dict[str, Scenario]) -> list[Job]:
     return jobs
 
 
-def run_jobs(make_jobs: Callable[[], Sequence[Job]], workers: int = 2, done: Callable[[str, dict], None] | None = None,
-             scheduler: str | None = None) -> tuple[list[Job], dict[str, dict]]:
+def run_jobs(make_jobs: Callable[[], Sequence[Job]], workers: int = 2, done: Callable[[str, RunMetrics], None] | None = None,
+             scheduler: str | None = None) -> tuple[list[Job], dict[str, RunMetrics]]:
     """The jobs ``make_jobs`` builds (after ``scheduler``, if given, has answered: bad input fails first) and
     their metrics by key, in their order; ``done(key, metrics)`` as each finishes, its folder written. A
     :class:`SimulationError` names the runs whose worker died more than :data:`ALLOWED_FAILURES` times (the others
@@ -79,7 +80,7 @@ def run_jobs(make_jobs: Callable[[], Sequence[Job]], workers: int = 2, done: Cal
         client = remote if remote is not None else stack.enter_context(local_client(min(workers, len(jobs))))
         futures = {client.submit(_simulate, job.scenario, job.setup, key=f"aeroarm-{job.key}-{uuid.uuid4().hex[:8]}",
                                  pure=False): job for job in jobs}
-        results: dict[str, dict] = {}
+        results: dict[str, RunMetrics] = {}
         lost: list[str] = []
         try:
             for future in as_completed(list(futures)):
@@ -104,7 +105,7 @@ def run_jobs(make_jobs: Callable[[], Sequence[Job]], workers: int = 2, done: Cal
     return jobs, {job.key: results[job.key] for job in jobs}
 
 
-def _simulate(scenario: Scenario, setup: Setup) -> tuple[dict, dict[str, bytes]]:
+def _simulate(scenario: Scenario, setup: Setup) -> tuple[RunMetrics, dict[str, bytes]]:
     """In a worker: the run into a folder of its own; its metrics and its files by relative path."""
     from aeroarm.experiments.run_dir import simulate_into
 

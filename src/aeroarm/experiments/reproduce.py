@@ -14,6 +14,7 @@ from aeroarm.io.figures import write_comparison
 from aeroarm.io.report import write_table_report
 from aeroarm.io.log import Columns
 from aeroarm.experiments.execution import checked_jobs, run_jobs
+from aeroarm.sim.records import RunMetrics
 from aeroarm.sim.scenario import Scenario, load_scenario
 
 
@@ -54,8 +55,8 @@ def experiment_scenario(experiment: Experiment, overrides: list[str]) -> Scenari
 
 
 def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overrides: list[str] = (),
-            workers: int = 2, done: Callable[[str, dict], None] | None = None,
-            scheduler: str | None = None) -> dict[str, dict]:
+            workers: int = 2, done: Callable[[str, RunMetrics], None] | None = None,
+            scheduler: str | None = None) -> dict[str, RunMetrics]:
     """Metrics by experiment key (in the order of ``experiments``); run directories in ``out/runs/KEY``.
     ``overrides`` (``key=value``) apply to every experiment; ``done(key, metrics)`` is called as each finishes;
     the runs go to ``workers`` local processes or the Dask ``scheduler`` (:mod:`aeroarm.experiments.execution`)."""
@@ -73,7 +74,7 @@ def _mm(values: list[float]) -> str:
     return ", ".join(f"{1e3 * v:.2f}" for v in values)
 
 
-def table_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> str:
+def table_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, RunMetrics]) -> str:
     """Our numbers beside the paper's (its reported S2 numbers; S1 it reports only as plots)."""
     header = ("| Scenario | Gains | Integral | Status | RMSE base x, y, z [mm] | RMSE EE (base) x, y, z [mm] "
               "| mean abs yaw err. [rad] | final base err. [mm] | QP iter. mean (solver) | violations |")
@@ -100,7 +101,7 @@ def table_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, dict]
     return "\n".join(lines) + "\n"
 
 
-def estimation_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> str:
+def estimation_markdown(experiments: tuple[Experiment, ...], metrics: dict[str, RunMetrics]) -> str:
     """Estimate-vs-truth errors of the runs with sensing (empty when there are none)."""
     rows = [e for e in experiments if "estimation" in metrics[e.key]]
     if not rows:
@@ -133,7 +134,7 @@ def comparisons(experiments: tuple[Experiment, ...]) -> list[tuple[str, str, dic
     return shown
 
 
-def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, dict]) -> list[Path]:
+def write_report(out: Path, experiments: tuple[Experiment, ...], metrics: dict[str, RunMetrics]) -> list[Path]:
     """``out/table.md``, the with/without-integral overlay figures ``out/figures/SCENARIO-PROFILE_*.png`` and the
     page ``out/report.html``."""
     figures = []

@@ -65,6 +65,9 @@ class StepLog:
         self.expected_steps = expected_steps
         """Rows the log will hold: with a path, the first row checks that the disk has room for them all."""
         self.attrs: dict[str, Any] = {f"version_{p}": v for p, v in package_versions().items() if v is not None}
+        self.descriptions: dict[str, str] = {}
+        """What each column holds, with its units and frame, as its producer declares it (written as the
+        column's ``description`` attribute)."""
         self.n_steps = 0
         # No chunk cache: whole chunks are appended once, and a cache only holds on to them (it grew the memory of
         # a 1000 s run by 130 MB).
@@ -163,6 +166,9 @@ class StepLog:
             try:
                 for key, value in self.attrs.items():
                     self._file.attrs[key] = value
+                for name, dataset in self._datasets.items():
+                    if name in self.descriptions:
+                        dataset.attrs["description"] = self.descriptions[name]
                 self._datasets.clear()
                 self._file.close()
             except (OSError, RuntimeError) as exc:

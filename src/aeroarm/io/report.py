@@ -15,6 +15,8 @@ import re
 from pathlib import Path
 from typing import Any
 
+from aeroarm.sim.records import RunMetrics
+
 REPORT = "report.html"
 STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }
@@ -118,24 +120,27 @@ FILES = (("config.yaml", "the whole scenario; <code>aeroarm run config.yaml</cod
          ("metrics.json", "every metric"), ("video.mp4", "the video"))
 
 
+def read_metrics(path: Path) -> RunMetrics:
+    """A run's ``metrics.json`` as its typed record."""
+    return RunMetrics.from_json(json.loads(path.read_text()))
+
+
 def write_run_report(folder: Path) -> Path:
     """``folder/report.html`` of a run folder (its metrics.json, config.yaml, figures/ and video.mp4 if there)."""
-    metrics = json.loads((folder / "metrics.json").read_text())
-    status = str(metrics.get("status", ""))
-    cause = f" — {html.escape(str(metrics['cause']))}" if metrics.get("cause") else ""
-    rows = [(label, metrics.get(key)) for label, key in RUN_METRICS if metrics.get(key) is not None]
-    rows += [(f"violations: {k}", v) for k, v in (metrics.get("violations") or {}).items()]
-    qp = metrics.get("qp") or {}
-    rows += [(f"QP {k}", qp[k]) for k in ("iterations_mean", "failures", "fallbacks") if k in qp]
+    metrics = read_metrics(folder / "metrics.json")
+    status = metrics.status.value
+    cause = f" — {html.escape(metrics.cause)}" if metrics.cause else ""
+    rows = [(label, metrics[key]) for label, key in RUN_METRICS if metrics[key] is not None]
+    rows += [(f"violations: {k}", v) for k, v in (metrics.violations or {}).items()]
+    qp = metrics.qp
+    rows += [] if qp is None else [("QP iterations_mean", qp.iterations_mean), ("QP failures", qp.failures),
+                                   ("QP fallbacks", qp.fallbacks)]
     table = "<table>" + "".join(f"<tr><th>{html.escape(label)}</th><td>{_number(value)}</td></tr>"
                                 for label, value in rows) + "</table>"
-    warnings = metrics.get("warnings") or []
-    scenario = str(metrics.get("scenario", ""))
-    controller = metrics.get("controller")
-    controller = str(controller.get("name", "") if isinstance(controller, dict) else controller or "")
+    warnings, scenario, controller = metrics.warnings, metrics.scenario, metrics.controller.name
     body = [f"<h1>{html.escape(scenario)}: {html.escape(controller)}</h1>",
             f'<p>Status <strong class="status-{"ok" if status == "ok" else "bad"}">{html.escape(status)}</strong>'
-            f"{cause}; seed {html.escape(str(metrics.get('seed', '')))}.</p>",
+            f"{cause}; seed {metrics.seed}.</p>",
             "<h2>Metrics</h2>", table,
             "<h2>Warnings</h2>" + ('<ul class="warnings">' + "".join(f"<li>{html.escape(w)}</li>" for w in warnings)
                                    + "</ul>" if warnings else "<p>None.</p>"),
@@ -157,7 +162,7 @@ def write_table_report(folder: Path, title: str) -> Path:
     for run in runs:
         relative = run.relative_to(folder).as_posix()
         target = f"{relative}/{REPORT}" if (run / REPORT).is_file() else f"{relative}/metrics.json"
-        status = json.loads((run / "metrics.json").read_text()).get("status", "")
+        status = read_metrics(run / "metrics.json").status.value
         links.append(f'<li><a href="{html.escape(target)}">{html.escape(relative)}</a>: {html.escape(str(status))}</li>')
     body = [f"<h1>{html.escape(title)}</h1>", markdown_html(markdown), _video(folder), _figures(folder),
             "<h2>Runs</h2><ul>" + "".join(links) + "</ul>" if links else ""]

@@ -20,6 +20,7 @@ from aeroarm.robot.description import RobotDescription
 from aeroarm.sim.health import (TRACKED, VIOLATION_TOLERANCE, error_warning, rotor_at_bound, saturation_warning,
                                 violation_masks)
 from aeroarm.sim.recording import RunLog
+from aeroarm.sim.records import RunMetrics
 from aeroarm.sim.scenario import Scenario
 
 MEASURED_KEYS = ("rmse_base_m", "rmse_ee_base_m", "mean_abs_yaw_error_rad", "final_base_error_m", "final_ee_error_m",
@@ -62,11 +63,12 @@ def estimation_metrics(a: Mapping[str, np.ndarray]) -> dict:
     }
 
 
-def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
-    """The metrics of a run; ``robot`` is the true (plant) description. A value that is not finite (a run that
-    diverged) is null, so the metrics are standard JSON."""
+def compute_metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> RunMetrics:
+    """The metrics of a run as a typed record (:class:`~aeroarm.sim.records.RunMetrics`); ``robot`` is the true
+    (plant) description. A value that is not finite (a run that diverged) is None, so the metrics are standard
+    JSON."""
     with np.errstate(all="ignore"):  # non-finite values of a diverged run are expected here
-        return _finite(_metrics(scenario, robot, log))
+        return RunMetrics.from_json(_finite(_metrics(scenario, robot, log)))
 
 
 def _finite(value: Any) -> Any:

@@ -18,12 +18,13 @@ from aeroarm.io.log import StepLog
 from aeroarm.plant.mujoco_plant import PlantState
 from aeroarm.reference.tasks import TaskSample
 from aeroarm.sim.sensing import SensingLoop
+from aeroarm.sim.status import RunStatus
 from aeroarm.state import RobotState
 
 
 @dataclass
 class RunLog:
-    """A run's outcome: ``status`` ("ok", "lost", "diverged" or "failed") and its ``cause`` ("t = ... s: why"),
+    """A run's outcome: its :class:`~aeroarm.sim.status.RunStatus` and its ``cause`` ("t = ... s: why"),
     the controller's name and type, wall time, per-step controller timings [µs] (8 bytes a step) and the
     :class:`StepLog`."""
 
@@ -31,7 +32,7 @@ class RunLog:
     controller: str = ""
     controller_type: str = ""
     """The scenario's ``controller.type``, or ``custom`` for a controller given to the run."""
-    status: str = "ok"
+    status: RunStatus = RunStatus.OK
     cause: str = ""
     wall_time_s: float = 0.0
     control_step_us: array[float] = field(default_factory=lambda: array("d"))
@@ -52,6 +53,34 @@ class RunLog:
     @property
     def attrs(self) -> dict:
         return self.steps.attrs
+
+
+STEP_COLUMNS = {
+    "time": "scenario time of the control step [s]",
+    "base_position": "true base position p_B [m, world]",
+    "rotation": "true base attitude R, base to world (3 x 3)",
+    "nu": "true generalised velocity nu = [pdot_B (world) [m/s]; omega_B (base) [rad/s]; qdot [rad/s]]",
+    "q": "true joint angles [rad] (the plant's encoders' truth)",
+    "ee_position_base": "true end-effector position p_E^B [m, base frame]",
+    "ref_base_position": "reference base position p_B,d [m, world]",
+    "ref_yaw": "reference yaw psi_d [rad] (continuous)",
+    "ref_ee_position_base": "reference end-effector position p_E,d^B [m, base frame]",
+    "thrusts": "rotor thrusts applied [N] (the controller's command within the rotors' range)",
+    "joint_torques": "joint torques applied [N m]",
+    "generalised_force": "the controller's generalised force u [N, N m] (wbc: S^T u of the QP)",
+}
+"""The columns of :func:`step_columns` (a controller's diagnostics add its own, ``Controller.columns``)."""
+ESTIMATE_COLUMNS = {
+    "est_position": "estimated base position [m, world]",
+    "est_rotation": "estimated base attitude, base to world (3 x 3)",
+    "est_nu": "estimated generalised velocity (as nu)",
+    "est_q": "joint angles read by the encoders [rad] (quantised)",
+    "est_gyro_bias": "estimated gyroscope bias [rad/s, IMU frame]",
+    "imu_spikes": "IMU samples the world spiked so far",
+    "rejected_imu_samples": "IMU samples the estimator's gate rejected so far",
+    "rejected_gnss_fixes": "GNSS fixes the estimator's gate rejected so far",
+}
+"""The columns of :func:`estimate_columns`."""
 
 
 def step_columns(t: float, truth: PlantState, ref: TaskSample, command: Command) -> dict:

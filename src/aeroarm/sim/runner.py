@@ -37,8 +37,9 @@ from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
 from aeroarm.sim.health import LimitMonitor, TrackingMonitor
 from aeroarm.sim.preflight import MAX_TILT_DEG, FeasibilityInputs, Footprint, check_feasibility, check_memory
-from aeroarm.sim.recording import RunLog, estimate_columns, step_columns
+from aeroarm.sim.recording import ESTIMATE_COLUMNS, STEP_COLUMNS, RunLog, estimate_columns, step_columns
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
+from aeroarm.sim.status import RunStatus
 from aeroarm.sim.sensing import SensingLoop
 from aeroarm.state import RobotState
 from aeroarm.world.disturbances import check_disturbances
@@ -227,6 +228,8 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
         controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)
     steps = StepLog(log_path, expected_steps=int(round(scenario.duration_s * scenario.rates.control_hz)) + 1)
     steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed, controller=controller.name)
+    steps.descriptions.update({**STEP_COLUMNS, **getattr(controller, "columns", {}), **world.described,
+                               **(ESTIMATE_COLUMNS if scenario.sensing.enabled else {})})
     log = RunLog(steps, controller.name, kind)
     start = time.perf_counter()
     try:
@@ -234,7 +237,7 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
             _simulate(scenario, setup, plant, controller, log, progress, world)
     finally:
         log.wall_time_s = time.perf_counter() - start
-        steps.attrs.update(status=log.status, cause=log.cause, **controller.attrs)
+        steps.attrs.update(status=log.status.value, cause=log.cause, **controller.attrs)
         steps.close()
     return log
 
@@ -260,7 +263,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
     known = Told(np.ones(len(setup.truth.airframe.rotors))).key()  # what the controller knows: nominal at first
     cause = plant.instability()
     if cause is not None:
-        log.status, log.cause = "diverged", f"t = 0.000 s: MuJoCo: {cause}"
+        log.status, log.cause = RunStatus.DIVERGED, f"t = 0.000 s: MuJoCo: {cause}"
         return
     sensing = (SensingLoop(scenario.sensing, scenario.seed, scenario.control_period, world)
                if scenario.sensing.enabled else None)
@@ -282,7 +285,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
                 sensing.encoder_tick(truth.robot.q)
                 estimate = sensing.estimate()
                 if not estimate.is_finite():
-                    log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite state estimate"
+                    log.status, log.cause = RunStatus.DIVERGED, f"t = {t:.3f} s: non-finite state estimate"
                     return
             seen = estimate if feed_estimate else truth.robot
             if k == 0:
@@ -297,7 +300,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
                         controller.inform(_conditions(told))
                 command = controller.step(seen, ref)
             except SimulationError as exc:
-                log.status, log.cause = "failed", f"t = {t:.3f} s: {exc}"
+                log.status, log.cause = RunStatus.FAILED, f"t = {t:.3f} s: {exc}"
                 return
             log.control_step_us.append((time.perf_counter() - tick) * 1e6)
             row = step_columns(t, truth, ref, command)
@@ -307,25 +310,25 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
                 row |= world.columns()
             log.steps.add(**row)
             if not math.isfinite(float(command.thrusts.sum() + command.joint_torques.sum())):
-                log.status, log.cause = "diverged", f"t = {t:.3f} s: non-finite command"
+                log.status, log.cause = RunStatus.DIVERGED, f"t = {t:.3f} s: non-finite command"
                 return
             limits.update(t, command.thrusts, command.joint_torques, truth.robot.q)
             lost = monitor.update(t, tracking_errors(truth, ref))
             if lost is not None:
-                log.status, log.cause = "lost", f"t = {t:.3f} s: {lost}"
+                log.status, log.cause = RunStatus.LOST, f"t = {t:.3f} s: {lost}"
                 return
         if k == n_ticks:
             lost = monitor.finish()
             if lost is not None:
-                log.status, log.cause = "lost", f"t = {t:.3f} s: {lost}"
+                log.status, log.cause = RunStatus.LOST, f"t = {t:.3f} s: {lost}"
             elif limits.cause() is not None:
-                log.status, log.cause = "failed", limits.cause()
+                log.status, log.cause = RunStatus.FAILED, limits.cause()
             return
         previous, truth = truth, plant.step(command.thrusts, command.joint_torques, per_tick,
                                             world.act if world.on_plant else None)
         cause = divergence(plant, previous, truth)
         if cause is not None:
-            log.status, log.cause = "diverged", f"t = {truth.time:.3f} s: {cause}"
+            log.status, log.cause = RunStatus.DIVERGED, f"t = {truth.time:.3f} s: {cause}"
             return
         if progress is not None:
             progress(truth.time)

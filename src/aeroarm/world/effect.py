@@ -79,6 +79,8 @@ class Effect:
     plant_features: ClassVar[frozenset[str]] = frozenset()
     on_plant: ClassVar[bool] = False
     moves_air: ClassVar[bool] = False
+    described: ClassVar[dict[str, str]] = {}
+    """What each of its own log columns (:meth:`columns`) holds, with units and frame."""
 
     def act(self, plant: PlantAccess, t: float) -> None:
         """Before the physics step whose midpoint is ``t``: forces, rotor gains, payload (through ``plant``)."""

@@ -73,6 +73,12 @@ class World:
         """What the plant must be built with (``payload``: a payload body)."""
         return frozenset().union(*(e.plant_features for e in self.effects))
 
+    @property
+    def described(self) -> dict[str, str]:
+        """What each of the world's log columns holds (:meth:`columns`)."""
+        own = {key: text for effect in self.effects for key, text in effect.described.items()}
+        return {**PLANT_COLUMNS, **own} if self._on_plant else own
+
     def act(self, plant: MujocoPlant) -> None:
         """Apply the effects of the physics step that starts at the plant's current time."""
         if self._access is None:
