@@ -73,3 +73,22 @@ def test_shared_constants_are_read_only(robot) -> None:
         with pytest.raises(ValueError, match="read-only"):
             constant[0] = 7.0
     assert np.array_equal(E3, [0.0, 0.0, 1.0])
+
+
+def test_api_errors_name_the_field_in_the_apis_words_and_the_cli_in_its_own(tmp_path, capsys) -> None:
+    import aeroarm
+    from aeroarm.cli import main
+    from aeroarm.errors import InputError
+
+    with pytest.raises(InputError) as error:
+        aeroarm.simulate("s2-tracking", ["reference.base.segments.1.target=[0, 0, 1e12]"])
+    assert str(error.value).startswith("override reference.base.segments.1.target=[0, 0, 1e12]: "
+                                       "reference.base.segments.1.target.2: ")
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "thesis.tex").write_text("mine")
+    with pytest.raises(InputError) as error:
+        aeroarm.simulate("s1-setpoint", ["duration_s=0.1"], out=tmp_path / "mine")
+    assert str(error.value).startswith(f"out {tmp_path / 'mine'}: exists and is not an aeroarm output")
+    assert "--" not in str(error.value)
+    assert main(["run", "s2-tracking", "--set", "reference.base.segments.1.target=[0, 0, 1e12]"]) == 2
+    assert capsys.readouterr().err.startswith("aeroarm: error: --set reference.base.segments.1.target=")

@@ -582,7 +582,7 @@ def _outcome(exc: BaseException) -> tuple[int, str] | None:
         code, what = (EXIT_INTERRUPTED, "interrupted") if signum == signal.SIGINT else (EXIT_TERMINATED, "terminated")
         return code, f"aeroarm: {what}; nothing was written and earlier outputs are intact"
     if isinstance(exc, InputError):
-        return EXIT_BAD_INPUT, f"aeroarm: error: {exc}"
+        return EXIT_BAD_INPUT, f"aeroarm: error: {exc.cli()}"
     if isinstance(exc, SimulationError):
         return EXIT_FAILED, f"aeroarm: simulation failed: {exc}"
     if isinstance(exc, OSError):  # the machine, not the input: a full disk, a vanished folder

@@ -12,8 +12,24 @@ UNKNOWN_TYPE = "unknown_type"
 """The pydantic error type of a ``type`` that names no branch of a section (see the controller's)."""
 
 
+OPTIONS = {"--set": "override", "--out": "out", "--scheduler": "scheduler"}
+"""The command-line option an input comes by, and what the Python API calls it."""
+
+
 class InputError(ValueError):
-    """Bad user input (file, field or value). The CLI prints it as one line and exits with code 2."""
+    """Bad user input (file, field or value). The CLI prints it as one line and exits with code 2.
+
+    ``option``: the command-line option the input came by (``--set``, ``--out``, ``--scheduler``), whose value
+    starts ``message``; the error then names it in the words of its caller: the API's ("override duration_s=-1:
+    ...", its ``str``) or the command line's ("--set duration_s=-1: ...", :meth:`cli`)."""
+
+    def __init__(self, message: str, option: str | None = None) -> None:
+        self.message, self.option = message, option
+        super().__init__(message if option is None else f"{OPTIONS[option]} {message}")
+
+    def cli(self) -> str:
+        """The error in the command line's words."""
+        return self.message if self.option is None else f"{self.option} {self.message}"
 
 
 class SimulationError(RuntimeError):
@@ -45,9 +61,15 @@ def validation_field(error: ValidationError) -> str:
 
 
 def describe_validation_error(source: str, error: ValidationError) -> str:
-    """One line naming ``source`` (a file or section) and the first offending field of a pydantic error. A
-    ``type=NAME`` step in the location (the branch of a section chosen by its ``type``, such as the controller's)
-    is left out of the field's name and said in the message; so are pydantic's names for a union's branches."""
+    """One line naming ``source`` (a file or section) and the first offending field of a pydantic error
+    (:func:`validation_message`)."""
+    return f"{source}: {validation_message(error)}"
+
+
+def validation_message(error: ValidationError) -> str:
+    """``FIELD: what is wrong`` of a pydantic error's first offending field. A ``type=NAME`` step in the location
+    (the branch of a section chosen by its ``type``, such as the controller's) is left out of the field's name and
+    said in the message; so are pydantic's names for a union's branches."""
     first = _first(error)
     loc = [str(part) for part in first["loc"]]
     chosen = [part.removeprefix("type=") for part in loc if part.startswith("type=")]
@@ -59,4 +81,4 @@ def describe_validation_error(source: str, error: ValidationError) -> str:
         given = first["input"].get("type") if isinstance(first["input"], dict) else None
         field, message = f"{field}.type", f"unknown type {given!r} ({message})"
     extra = f" (and {error.error_count() - 1} more)" if error.error_count() > 1 else ""
-    return f"{source}: {field}: {message}{extra}"
+    return f"{field}: {message}{extra}"

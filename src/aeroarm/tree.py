@@ -43,16 +43,16 @@ def set_dotted(tree: dict[str, Any], dotted: str, value: Any) -> None:
         last = depth == len(keys) - 1
         if isinstance(node, list):
             if not (key.isdigit() and int(key) < len(node)):
-                raise InputError(f"--set {dotted}: '{key}' is not an index of a list of {len(node)}")
+                raise InputError(f"{dotted}: '{key}' is not an index of a list of {len(node)}", option="--set")
             key = int(key)
         elif not isinstance(node, dict):
-            raise InputError(f"--set {dotted}: '{keys[depth - 1]}' is not a section")
+            raise InputError(f"{dotted}: '{keys[depth - 1]}' is not a section", option="--set")
         if last:
             node[key] = value
         elif isinstance(node, dict):
             if key not in node and keys[depth + 1].isdigit():
-                raise InputError(f"--set {dotted}: '{key}' is not a list in the scenario file (a default is not "
-                                 f"indexed); set it whole, e.g. --set {'.'.join(keys[:depth + 1])}=[...]")
+                raise InputError(f"{dotted}: '{key}' is not a list in the scenario file (a default is not "
+                                 f"indexed); set it whole, e.g. {'.'.join(keys[:depth + 1])}=[...]", option="--set")
             node = node.setdefault(key, {})
         else:
             node = node[key]

@@ -39,7 +39,7 @@ def scenarios_per_controller(name_or_path: str, types: Sequence[str], overrides:
     """The scenario as each controller type runs it (see the module docstring), validated."""
     for item in overrides:
         if item.split("=", 1)[0].strip() in ("controller", "controller.type"):
-            raise InputError(f"--set {item}: compare sets the controller type itself (use --controllers)")
+            raise InputError(f"{item}: compare sets the controller type itself (use --controllers)", option="--set")
     section = scenario_tree(name_or_path).get("controller") or {}
     if not isinstance(section, dict):
         raise InputError(f"{name_or_path}: controller: expected a mapping of controller fields")
@@ -50,8 +50,8 @@ def scenarios_per_controller(name_or_path: str, types: Sequence[str], overrides:
     fields = {item: _controller_field(item) for item in overrides}
     for item, field in fields.items():
         if field is not None and not any(field in CONFIGS[kind].model_fields for kind in types):
-            raise InputError(f"--set {item}: controller.{field}: none of the compared controllers "
-                             f"({', '.join(types)}) takes it")
+            raise InputError(f"{item}: controller.{field}: none of the compared controllers "
+                             f"({', '.join(types)}) takes it", option="--set")
     scenarios = {}
     for kind in types:
         config = CONFIGS[kind]

@@ -65,7 +65,8 @@ def checked_jobs(out: Path, scenarios: dict[str, Scenario]) -> list[Job]:
     return jobs
 
 
-def run_jobs(make_jobs: Callable[[], Sequence[Job]], workers: int = 2, done: Callable[[str, RunMetrics], None] | None = None,
+def run_jobs(make_jobs: Callable[[], Sequence[Job]], workers: int = 2,
+             done: Callable[[str, RunMetrics], None] | None = None,
              scheduler: str | None = None) -> tuple[list[Job], dict[str, RunMetrics]]:
     """The jobs ``make_jobs`` builds (after ``scheduler``, if given, has answered: bad input fails first) and
     their metrics by key, in their order; ``done(key, metrics)`` as each finishes, its folder written. A
@@ -135,8 +136,8 @@ def remote_client(address: str) -> Iterator[Any]:
     try:
         client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
     except (OSError, ValueError, TypeError) as exc:  # nothing there, or not an address: bad input
-        raise InputError(f"--scheduler {address}: expected the address of a running Dask scheduler, e.g. "
-                         f"tcp://host:8786 ({exc})") from None
+        raise InputError(f"{address}: expected the address of a running Dask scheduler, e.g. "
+                         f"tcp://host:8786 ({exc})", option="--scheduler") from None
     try:
         yield client
     finally:

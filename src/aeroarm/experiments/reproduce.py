@@ -63,8 +63,8 @@ def run_all(out: Path, experiments: tuple[Experiment, ...] = EXPERIMENTS, overri
     overrides = list(overrides)
     for item in overrides:
         if item.split("=", 1)[0].strip() in ("controller.type", "controller.profile", "controller.integral", "controller"):
-            raise InputError(f"--set {item}: reproduce runs the paper's controller (wbc-qp) and sets "
-                             "controller.profile and controller.integral itself")
+            raise InputError(f"{item}: reproduce runs the paper's controller (wbc-qp) and sets "
+                             "controller.profile and controller.integral itself", option="--set")
     scenarios = [experiment_scenario(e, overrides) for e in experiments]
     return run_jobs(lambda: checked_jobs(out, {e.key: scenario for e, scenario in zip(experiments, scenarios)}),
                     workers, done, scheduler)[1]

@@ -92,38 +92,40 @@ def check_output_directory(out: Path, kind: str) -> Path:
         resolved = out.resolve()
         here = Path.cwd().resolve()
         if resolved == here or resolved in here.parents:
-            raise InputError(f"--out {out}: is the current directory or one of its parents; give a new folder")
+            raise InputError(f"{out}: is the current directory or one of its parents; give a new folder",
+                             option="--out")
         blocker = next((p for p in (resolved, *resolved.parents) if p.exists() and not p.is_dir()), None)
         if blocker == resolved:
-            raise InputError(f"--out {out}: exists and is not a directory")
+            raise InputError(f"{out}: exists and is not a directory", option="--out")
         if blocker is not None:
-            raise InputError(f"--out {out}: {blocker} is a file, not a folder")
+            raise InputError(f"{out}: {blocker} is a file, not a folder", option="--out")
         entries = sorted(p.name for p in resolved.iterdir()) if resolved.is_dir() else []
     except OSError as exc:
-        raise InputError(f"--out {out}: cannot be used ({exc.strerror or exc})") from exc
+        raise InputError(f"{out}: cannot be used ({exc.strerror or exc})", option="--out") from exc
     except RuntimeError as exc:  # a symlink loop
-        raise InputError(f"--out {out}: cannot be resolved ({exc})") from exc
+        raise InputError(f"{out}: cannot be resolved ({exc})", option="--out") from exc
     if not entries:
         return resolved
     manifest = _manifest(resolved)
     if manifest is None:
-        raise InputError(f"--out {out}: exists and is not an aeroarm output (no {MANIFEST}); give a new or empty "
-                         "folder")
+        raise InputError(f"{out}: exists and is not an aeroarm output (no {MANIFEST}); give a new or empty "
+                         "folder", option="--out")
     if manifest["kind"] != kind:
         article = "an" if kind[0] in "aeiou" else "a"
-        raise InputError(f"--out {out}: is an aeroarm {manifest['kind']} output, which {article} {kind} does not "
-                         "replace")
+        raise InputError(f"{out}: is an aeroarm {manifest['kind']} output, which {article} {kind} does not "
+                         "replace", option="--out")
     if not isinstance(manifest.get("files"), list):
-        raise InputError(f"--out {out}: was written by an earlier aeroarm whose {MANIFEST} does not list its files; "
-                         "delete it or give a new folder")
+        raise InputError(f"{out}: was written by an earlier aeroarm whose {MANIFEST} does not list its files; "
+                         "delete it or give a new folder", option="--out")
     foreign = _foreign(resolved, set(manifest["files"]))
     if foreign:
-        raise InputError(f"--out {out}: holds entries aeroarm did not write ({', '.join(foreign[:3])}); move them "
-                         "or give a new folder")
+        raise InputError(f"{out}: holds entries aeroarm did not write ({', '.join(foreign[:3])}); move them "
+                         "or give a new folder", option="--out")
     if kind != "campaign":  # a campaign's folder is resumed in place, never replaced
         why = _not_replaceable(resolved)
         if why is not None:
-            raise InputError(f"--out {out}: an earlier output that cannot be replaced: {why}; give a new folder")
+            raise InputError(f"{out}: an earlier output that cannot be replaced: {why}; give a new folder",
+                             option="--out")
     return resolved
 
 
@@ -131,8 +133,9 @@ def check_output_directory(out: Path, kind: str) -> Path:
 def staged_directory(out: Path, kind: str) -> Iterator[Path]:
     """Yield a new hidden sibling of ``out`` to fill with an output of ``kind``. On success a manifest is added,
     the old ``out`` (if any) renamed aside, the staging folder renamed to ``out`` and the old one deleted, with
-    Ctrl-C and SIGTERM ignored from the first rename on; on any error (Ctrl-C included) the staging folder, and any parent
-    folder made for it, is deleted and ``out`` is untouched (put back if it was renamed aside). Checks ``out`` first (:func:`check_output_directory`)
+    Ctrl-C and SIGTERM ignored from the first rename on; on any error (Ctrl-C included) the staging folder, and any
+    parent folder made for it, is deleted and ``out`` is untouched (put back if it was renamed aside). Checks ``out``
+    first (:func:`check_output_directory`)
     and fails with an :class:`InputError` when its folder is not writable, before the caller does any work."""
     out = check_output_directory(out, kind)
     made = [p for p in (out.parent, *out.parent.parents) if not p.exists()]
@@ -141,7 +144,7 @@ def staged_directory(out: Path, kind: str) -> Iterator[Path]:
         staging = Path(tempfile.mkdtemp(prefix=f"{PARTIAL}new-{out.name[:64]}-", dir=out.parent))
     except OSError as exc:
         _remove_empty(made)
-        raise InputError(f"--out {out}: cannot write in {out.parent} ({exc.strerror or exc})") from exc
+        raise InputError(f"{out}: cannot write in {out.parent} ({exc.strerror or exc})", option="--out") from exc
     swapped = False
     try:
         yield staging
@@ -189,7 +192,7 @@ def grown_directory(out: Path, kind: str) -> Iterator[Path]:
             _write_manifest(out, {"kind": kind, "entries": [], "files": []})
     except OSError as exc:
         _remove_empty(made)
-        raise InputError(f"--out {out}: cannot write in {out.parent} ({exc.strerror or exc})") from exc
+        raise InputError(f"{out}: cannot write in {out.parent} ({exc.strerror or exc})", option="--out") from exc
     try:
         yield out
     finally:

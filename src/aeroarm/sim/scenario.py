@@ -13,7 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from aeroarm.control.config import ControllerConfig
 from aeroarm.control.spec import ControllerSpec
-from aeroarm.errors import InputError, describe_validation_error, validation_field
+from aeroarm.errors import InputError, validation_field, validation_message
 from aeroarm.schema import Count, Flag, PlainName, Real, Vec3
 from aeroarm.tree import deep_merge, parse_yaml, set_dotted
 from aeroarm.estimation import check_gain_stability
@@ -265,60 +265,61 @@ def _load_scenario(name_or_path: str, overrides: list[str]) -> Scenario:
     raw = _read_tree(path)
     for item in overrides:
         if "=" not in item:
-            raise InputError(f"--set {item}: expected key=value")
+            raise InputError(f"{item}: expected key=value", option="--set")
         key, text = item.split("=", 1)
         try:
             value = parse_yaml(text)
         except yaml.YAMLError as exc:
-            raise InputError(f"--set {item}: the value is not valid YAML") from exc
+            raise InputError(f"{item}: the value is not valid YAML", option="--set") from exc
         set_dotted(raw, key.strip(), value)
         if key.strip() == "robot":
             _anchor_robot(raw, Path.cwd())
     try:
         scenario = Scenario.model_validate(raw)
     except ValidationError as exc:
-        raise InputError(describe_validation_error(_source(path, overrides, validation_field(exc)), exc)) from exc
-    _check_schedule(scenario, lambda field: _source(path, overrides, field))
+        raise _blame(path, overrides, validation_field(exc), validation_message(exc)) from exc
+    _check_schedule(scenario, lambda field, message: _blame(path, overrides, field, message))
     return scenario
 
 
-def _source(path: Path, overrides: list[str], field: str) -> str:
-    """Where a bad ``field`` came from: the last ``--set`` that wrote it or a section holding it, else the file."""
+def _blame(path: Path, overrides: list[str], field: str, message: str) -> InputError:
+    """The error of a bad ``field``, naming where it came from: the last override that wrote it or a section
+    holding it (``--set`` on the command line), else the file."""
     for item in reversed(overrides):
         key = item.split("=", 1)[0].strip()
         if field == key or field.startswith(f"{key}.") or key.startswith(f"{field}."):
-            return f"--set {item}"
-    return str(path)
+            return InputError(f"{item}: {message}", option="--set")
+    return InputError(f"{path}: {message}")
 
 
-def _check_schedule(scenario: Scenario, source: Callable[[str], str]) -> None:
+def _check_schedule(scenario: Scenario, blame: Callable[[str, str], InputError]) -> None:
     """At least one control period; rates must nest: physics on the loop tick, control/IMU/GNSS on integer ratios;
-    estimator gains stable.
-    ``source(field)`` names where a field came from (the file or a ``--set``)."""
+    estimator gains stable. ``blame(field, message)`` is the error naming where a field came from."""
     rates, sensing = scenario.rates, scenario.sensing
     if scenario.duration_s < scenario.control_period:
-        raise InputError(f"{source('duration_s')}: duration_s ({scenario.duration_s} s) is shorter than one control "
-                         f"period ({scenario.control_period:g} s)")
+        raise blame("duration_s", f"duration_s ({scenario.duration_s} s) is shorter than one control period "
+                                  f"({scenario.control_period:g} s)")
     if sensing.enabled:
         try:
             check_rates(sensing.imu, sensing.gnss, rates.control_hz)
         except ValueError as exc:
-            raise InputError(f"{source('sensing')}: sensing.{exc}") from exc
+            raise blame("sensing", f"sensing.{exc}") from exc
         try:
             check_gain_stability(sensing.estimator, sensing.gnss.rate_hz)
         except ValueError as exc:
-            raise InputError(f"{source('sensing.estimator')}: sensing.estimator.{exc}") from exc
+            raise blame("sensing.estimator", f"sensing.estimator.{exc}") from exc
     what = "control_hz and sensing.imu.rate_hz" if sensing.enabled else "control_hz"
     if not is_integer_ratio(rates.physics_hz, scenario.tick_hz):
-        raise InputError(f"{source('rates')}: rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
+        raise blame("rates", f"rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
     if scenario.physics_steps_per_tick > MAX_PHYSICS_STEPS_PER_TICK:
-        raise InputError(f"{source('rates')}: rates.physics_hz ({rates.physics_hz} Hz) is more than "
-                         f"{MAX_PHYSICS_STEPS_PER_TICK} physics steps per tick of {what} ({scenario.tick_hz} Hz)")
+        raise blame("rates", f"rates.physics_hz ({rates.physics_hz} Hz) is more than {MAX_PHYSICS_STEPS_PER_TICK} "
+                             f"physics steps per tick of {what} ({scenario.tick_hz} Hz)")
     gain = scenario.controller.joint_limits.barrier_gain if isinstance(scenario.controller, ControllerConfig) else None
     if gain is not None and gain * scenario.control_period > BARRIER_GAIN_TIMES_PERIOD:
-        raise InputError(f"{source('controller.joint_limits.barrier_gain')}: controller.joint_limits.barrier_gain ({gain} 1/s) times the control period "
-                         f"must be at most {BARRIER_GAIN_TIMES_PERIOD} (the barrier is exact only in continuous time): "
-                         f"at most {BARRIER_GAIN_TIMES_PERIOD / scenario.control_period:g} 1/s here")
+        raise blame("controller.joint_limits.barrier_gain",
+                    f"controller.joint_limits.barrier_gain ({gain} 1/s) times the control period must be at most "
+                    f"{BARRIER_GAIN_TIMES_PERIOD} (the barrier is exact only in continuous time): at most "
+                    f"{BARRIER_GAIN_TIMES_PERIOD / scenario.control_period:g} 1/s here")
 
 
 def scenario_yaml(scenario: Scenario) -> str:
