@@ -32,8 +32,8 @@ def main(out: str | None = None) -> None:
     custom = aeroarm.simulate(scenario, controller=no_integral)
 
     for label, result in (("wbc-qp, tuned", paper_qp), ("geometric", geometric), ("custom: no integral", custom)):
-        rmse = np.round(1e3 * np.array(result.metrics["rmse_base_m"]), 2)
-        print(f"{label:<20} {result.status:<4} {result.metrics['controller']['name']:<24} base RMSE {rmse} mm")
+        rmse = np.round(1e3 * np.array(result.metrics.rmse_base_m), 2)  # a typed record (also by metrics.json's keys)
+        print(f"{label:<20} {result.status:<4} {result.metrics.controller.name:<24} base RMSE {rmse} mm")
     a = paper_qp.arrays  # one row per control step; frames and units in aeroarm.conventions
     error = np.linalg.norm(a["ref_base_position"] - a["base_position"], axis=1)
     print(f"{len(a['time'])} control steps, largest base error {1e3 * error.max():.1f} mm at t = "
