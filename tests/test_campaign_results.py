@@ -28,6 +28,8 @@ from aeroarm.cli import main
 from aeroarm.experiments.campaign import RESULTS, ResultWriter, read_results, results_schema
 from aeroarm.experiments.campaign_spec import CampaignRun
 
+pytestmark = pytest.mark.slow  # campaigns on Dask clusters, subprocesses: not in `-m "not slow"`
+
 MIXED = {
     "name": "mixed",
     "base": "s1-setpoint",
