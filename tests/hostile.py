@@ -29,6 +29,31 @@ class Case(NamedTuple):
     setup: Callable[[Path], None] | None = None
 
 
+def folder_with(name: str, text: str = "mine") -> Callable[[Path], None]:
+    """A setup: ``tmp/NAME`` a folder holding a user's file."""
+
+    def setup(tmp: Path) -> None:
+        (tmp / name).mkdir()
+        (tmp / name / "thesis.tex").write_text(text)
+
+    return setup
+
+
+def bad_runs(*command: str) -> list[Case]:
+    """The cases of a command that reads a run (``command`` with RUN where the run goes): no such folder, a file
+    that is not HDF5, a folder without a log."""
+    def at(run: str) -> tuple[str, ...]:
+        return tuple(run if word == "RUN" else word for word in command)
+
+    return [
+        Case("no such run", at("nope"), "nope: no such run folder"),
+        Case("not HDF5", at("fake.h5"), "fake.h5: not a readable aeroarm log",
+             setup=lambda tmp: (tmp / "fake.h5").write_text("not HDF5 at all")),
+        Case("a folder without a log", at("mine"), "mine: not an aeroarm run folder (no log.h5)",
+             setup=folder_with("mine")),
+    ]
+
+
 def tree(*folders: Path) -> dict[str, tuple[int, int]]:
     """Every entry below ``folders`` with its size and modification time: what must not change."""
     entries = {}

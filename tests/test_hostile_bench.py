@@ -7,8 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from hostile import Case, cases, check_case
-from test_hostile_reproduce import folder_with
+from hostile import Case, cases, check_case, folder_with
 
 CASES = [
     Case("zero repeats", ("bench", "--repeat", "0"), "aeroarm bench: argument --repeat"),

@@ -7,8 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from hostile import Case, cases, check_case
-from test_hostile_reproduce import folder_with
+from hostile import Case, cases, check_case, folder_with
 
 SPEC = {"name": "short", "base": "s1-setpoint", "overrides": ["duration_s=0.3"], "runs": 2}
 

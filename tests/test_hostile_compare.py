@@ -6,8 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from hostile import Case, cases, check_case
-from test_hostile_reproduce import folder_with
+from hostile import Case, cases, check_case, folder_with
 
 CASES = [
     Case("unknown scenario", ("compare", "s99-nothing"), "s99-nothing: no such scenario file"),

@@ -6,16 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from hostile import Case, cases, check_case
-from test_hostile_reproduce import folder_with
+from hostile import Case, bad_runs, cases, check_case, folder_with
 
 CASES = [
-    Case("no such run", ("export", "nope", "--csv"), "nope: no such run folder"),
+    *bad_runs("export", "RUN", "--csv"),
     Case("no format", ("export", "{run}"), "aeroarm export: the following arguments are required: --csv"),
-    Case("not HDF5", ("export", "fake.h5", "--csv"), "fake.h5: not a readable aeroarm log",
-         setup=lambda tmp: (tmp / "fake.h5").write_text("not HDF5 at all")),
-    Case("a folder without a log", ("export", "mine", "--csv"), "mine: not an aeroarm run folder (no log.h5)",
-         setup=folder_with("mine")),
     Case("out is a file", ("export", "{run}", "--csv", "--out", "notes.txt"),
          "--out notes.txt: exists and is not a directory", setup=lambda tmp: (tmp / "notes.txt").write_text("mine")),
     Case("out is the run", ("export", "{run}", "--csv", "--out", "{run}"),

@@ -6,15 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from hostile import Case, cases, check_case
-from test_hostile_reproduce import folder_with
+from hostile import Case, bad_runs, cases, check_case, folder_with
 
 CASES = [
-    Case("no such run", ("render", "nope"), "nope: no such run folder"),
-    Case("not HDF5", ("render", "fake.h5"), "fake.h5: not a readable aeroarm log",
-         setup=lambda tmp: (tmp / "fake.h5").write_text("not HDF5 at all")),
-    Case("a folder without a log", ("render", "mine"), "mine: not an aeroarm run folder (no log.h5)",
-         setup=folder_with("mine")),
+    *bad_runs("render", "RUN"),
     Case("zero frame rate", ("render", "{run}", "--fps", "0"), "aeroarm render: argument --fps"),
     Case("unbounded frame rate", ("render", "{run}", "--fps", "1e9"), "aeroarm render: argument --fps"),
     Case("negative speed", ("render", "{run}", "--speed", "-1"), "aeroarm render: argument --speed"),

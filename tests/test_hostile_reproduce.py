@@ -6,17 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from hostile import Case, cases, check_case
-
-
-def folder_with(name: str, text: str = "mine"):
-    """A setup: ``tmp/NAME`` a folder holding a user's file."""
-
-    def setup(tmp: Path) -> None:
-        (tmp / name).mkdir()
-        (tmp / name / "thesis.tex").write_text(text)
-
-    return setup
+from hostile import Case, cases, check_case, folder_with
 
 
 CASES = [

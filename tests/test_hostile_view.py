@@ -6,15 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from hostile import Case, cases, check_case
-from test_hostile_reproduce import folder_with
+from hostile import Case, bad_runs, cases, check_case
 
 CASES = [
-    Case("no such run", ("view", "nope"), "nope: no such run folder"),
-    Case("not HDF5", ("view", "fake.h5"), "fake.h5: not a readable aeroarm log",
-         setup=lambda tmp: (tmp / "fake.h5").write_text("not HDF5 at all")),
-    Case("a folder without a log", ("view", "mine"), "mine: not an aeroarm run folder (no log.h5)",
-         setup=folder_with("mine")),
+    *bad_runs("view", "RUN"),
     Case("no run", ("view",), "aeroarm view: the following arguments are required: run"),
 ]
 
