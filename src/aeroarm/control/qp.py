@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import functools
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import NamedTuple, Protocol
 
 import daqp
@@ -149,13 +149,15 @@ def _lower_and_sense(n_eq: int, n_ineq: int) -> tuple[Vector, np.ndarray]:
 
 
 class DaqpSolver:
-    """DAQP with a persistent workspace, set up on the first call and updated afterwards."""
+    """DAQP with a persistent workspace, set up on the first call and updated afterwards; ``settings`` change
+    DAQP's own (e.g. ``primal_tol``)."""
 
     name = "daqp"
 
-    def __init__(self) -> None:
+    def __init__(self, settings: Mapping[str, float] | None = None) -> None:
         self._model: daqp.Model | None = None
         self._shape: tuple[int, int] | None = None
+        self._settings = dict(settings or {})
 
     def solve(self, problem: QPProblem) -> QPSolution:
         a, upper, lower, sense = daqp_rows(problem)
@@ -163,6 +165,8 @@ class DaqpSolver:
         try:
             if self._model is None or self._shape != a.shape:
                 self._model = daqp.Model()
+                if self._settings:
+                    self._model.settings = {**self._model.settings, **self._settings}
                 self._model.setup(problem.hessian, problem.gradient, a, upper, lower, sense)
                 self._shape = a.shape
             else:
@@ -212,5 +216,6 @@ class QPSolver(Protocol):
         """Solve ``problem``; ``ok`` False (and ``x`` None) when it cannot."""
 
 
-def make_solver(name: str) -> QPSolver:
-    return {"daqp": DaqpSolver, "quadprog": QuadprogSolver}[name]()
+def make_solver(name: str, settings: Mapping[str, float] | None = None) -> QPSolver:
+    """The solver ``name`` (``daqp`` with its ``settings``, or ``quadprog``)."""
+    return DaqpSolver(settings) if name == "daqp" else QuadprogSolver()
