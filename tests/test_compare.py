@@ -23,14 +23,14 @@ def test_compare_s4_limits_the_constraints_bind_and_the_ablation_needs_clipping(
     result = run_cli("compare", "s4-limits", "--out", str(out), "--json", "--quiet")
     report = json.loads(result.stdout.strip().splitlines()[-1])
     runs = report["runs"]
-    assert list(runs) == ["wbc-qp", "wbc-unconstrained", "geometric"]
+    assert list(runs) == ["wbc-qp", "wbc-unconstrained", "wbc-hqp", "geometric"]
     assert all(m["status"] in ("ok", "lost", "diverged", "failed") for m in runs.values())
     assert result.returncode == (0 if all(m["status"] == "ok" for m in runs.values()) else 1)
     qp = runs["wbc-qp"]
     assert qp["status"] == "ok", qp["cause"]
     assert qp["violations"] == {"thrust": 0, "joint_torque": 0, "joint_position": 0}
     assert qp["clipped_steps"] == {"thrust": 0, "joint_torque": 0}
-    assert qp["qp"]["active_fraction"]["thrust"] >= 0.05
+    assert qp["qp"]["active_fraction"]["thrust"] >= 0.03  # 4.6 % of the steps: the tilt limit keeps it from 9 %
     assert qp["qp"]["active_fraction"]["joint_position"] > 0.0
     ablation = runs["wbc-unconstrained"]
     steps = ablation["duration_s"] * 200 + 1

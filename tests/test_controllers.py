@@ -146,7 +146,7 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.parametrize(("override", "field", "words"), [
-    ("controller.type=pid", "controller.type", "unknown type 'pid' (expected one of wbc-qp, wbc-unconstrained, geometric)"),
+    ("controller.type=pid", "controller.type", "unknown type 'pid' (expected one of wbc-qp, wbc-unconstrained, wbc-hqp, geometric)"),
     ("controller.gains.kp_base=[1, 1, 1]", "controller.gains", "type geometric does not take it"),
 ])
 def test_a_wrong_controller_type_or_field_is_one_line_naming_it(override: str, field: str, words: str,

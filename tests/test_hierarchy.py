@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from aeroarm.control.hierarchy import CascadeSolver, Level, level_residual
+from aeroarm.control.hierarchy import CascadeSolver, Level, level_residuals
 from aeroarm.control.qp import QPProblem
 
 TOLERANCE = 1e-7
@@ -51,7 +51,7 @@ def reference_cascade(limits: QPProblem, levels: list[Level]) -> list[float]:
                          jac=lambda v: level.hessian @ v + level.gradient, constraints=constraints, method="SLSQP",
                          options={"ftol": 1e-15, "maxiter": 1000})
         x = found.x
-        residuals.append(level_residual(level, x))
+        residuals.append(float(level_residuals([level], x)[0]))
         values, vectors = np.linalg.eigh(level.hessian)
         factor = (np.sqrt(np.clip(values, 0, None))[:, None] * vectors.T)[values > 1e-9 * values[-1]]
         held_rows, held_values = np.vstack([held_rows, factor]), np.concatenate([held_values, factor @ x])
@@ -86,13 +86,13 @@ def test_no_feasible_point_improves_a_level_without_worsening_one_above() -> Non
     for seed in range(10):
         limits, levels = random_stack(100 + seed)
         x = CascadeSolver().solve(limits, levels).solution.x
-        ours = [level_residual(level, x) for level in levels]
+        ours = level_residuals(levels, x)
         basis = np.linalg.svd(limits.eq_matrix)[2][2:].T  # moves that keep the equalities
         for _ in range(400):
             other = x + basis @ (rng.standard_normal(basis.shape[1]) * rng.choice([1e-4, 1e-2, 1.0]))
             if np.max(limits.ineq_matrix @ other - limits.ineq_vector) > 0:
                 continue
-            theirs = [level_residual(level, other) for level in levels]
+            theirs = level_residuals(levels, other)
             for k in range(len(levels)):  # lexicographically not better
                 if theirs[k] < ours[k] - TOLERANCE * max(1.0, ours[k]):
                     assert any(theirs[j] > ours[j] + TOLERANCE for j in range(k)), (seed, k, theirs, ours)

@@ -523,7 +523,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare = commands.add_parser("compare", help="one scenario run by several controllers: a table and overlays")
     compare.add_argument("scenario", help="a bundled scenario name or a scenario YAML")
     compare.add_argument("--controllers", default=None, metavar="A,B,...",
-                         help="controller types, comma-separated (default: wbc-qp,wbc-unconstrained,geometric)")
+                         help="controller types, comma-separated (default: all: wbc-qp,wbc-unconstrained,wbc-hqp,geometric)")
     compare.add_argument("--set", action="append", metavar="KEY=VALUE",
                          help="override a field in every run (a controller.* field: in the types that have it)")
     compare.add_argument("--seed", type=_seed, default=None, help="seed of every random draw (an integer >= 0)")

@@ -5,7 +5,8 @@ from __future__ import annotations
 from importlib import resources
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from aeroarm.conventions import GRAVITY
 from aeroarm.schema import Flag, Real
@@ -90,7 +91,9 @@ class Posture(BaseModel):
     """Optional weak joint posture task for the arm's null space (off in the paper profile)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    enabled: Flag = False
+    enabled: Flag | None = None
+    """null: on for ``wbc-hqp`` (in a strict hierarchy the arm's redundancy needs an owner:
+    docs/controller.md#task-priorities), off for the weighted controllers."""
     weight: Real = Field(0.1, gt=0.0)
     kp: Real = Field(4.0, gt=0.0)
     kv: Real = Field(4.0, gt=0.0)
@@ -104,17 +107,48 @@ def profile_values(name: str) -> dict[str, Any]:
     return parse_yaml(text) or {}
 
 
+DEFAULT_PRIORITIES = (("end_effector",), ("posture",), ("thrust_direction",), ("base_position",),
+                      ("yaw_vector", "regularisation", "rotor_redundancy"))
+"""``wbc-hqp``'s default order, strictest first (of the tasks the controller has): the end effector; the posture,
+which then decides the arm's redundancy so that no lower level swings the arm to push or turn the base; the thrust
+direction (roll and pitch: the base's way to move sideways and to stay up); the base position along the thrust
+axis (the collective thrust); last yaw, the one free degree of freedom of a multirotor, with the regulariser that
+damps it and the rotor redundancy. Each base level so owns one direction of the rotors' wrench
+(docs/controller.md#task-priorities)."""
+
+
+TaskName = Literal["thrust_direction", "end_effector", "base_position", "yaw_vector", "regularisation",
+                   "rotor_redundancy", "posture"]
+
+
+def _each_task_once(levels: list[list[str]]) -> list[list[str]]:
+    """A task in one level only: a repeat is an error at its level (``priorities.K``)."""
+    seen: dict[str, int] = {}
+    for k, level in enumerate(levels):
+        for name in level:
+            if name in seen:
+                raise ValidationError.from_exception_data("priorities", [InitErrorDetails(
+                    type=PydanticCustomError("repeated_task", "task '{name}' is already in level {level}",
+                                             {"name": name, "level": seen[name]}), loc=(k,), input=level)])
+            seen[name] = k
+    return levels
+
+
+Priorities = Annotated[list[Annotated[list[TaskName], Field(min_length=1)]], AfterValidator(_each_task_once)]
+
+
 class ControllerConfig(BaseModel):
-    """The paper's whole-body QP controller (Section 3): ``type`` ``wbc-qp`` (with every limit row) or
+    """The paper's whole-body QP controller (Section 3): ``type`` ``wbc-qp`` (with every limit row),
     ``wbc-unconstrained`` (the same law with the underactuation equality only, its command clipped to the
-    actuator limits afterwards: the ablation of the paper's constraints).
+    actuator limits afterwards: the ablation of the paper's constraints) or ``wbc-hqp`` (the same tasks and limits
+    solved as a strict hierarchy: each level of ``priorities`` keeps the optimum of the levels above).
 
     ``profile`` picks the defaults: ``paper`` (the paper's table) or ``tuned`` (``profiles/tuned.yaml``);
     any field given explicitly overrides the profile's value.
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    type: Literal["wbc-qp", "wbc-unconstrained"] = "wbc-qp"
+    type: Literal["wbc-qp", "wbc-unconstrained", "wbc-hqp"] = "wbc-qp"
     profile: Literal["paper", "tuned"] = "paper"
     integral: Flag = True
     solver: Literal["daqp", "quadprog"] = "daqp"
@@ -130,12 +164,28 @@ class ControllerConfig(BaseModel):
     thrust_direction_min_norm: Real = Field(0.5, gt=0.0, lt=GRAVITY)
     """[m/s^2] below this |pddot* + g e3| the thrust direction is undefined (the step fails); under g, or hovering
     would fail."""
+    max_tilt_rad: Real = Field(0.7, gt=0.0, lt=1.4)
+    """The largest tilt of the thrust the commanded base acceleration may ask [rad] (40 deg; flight stacks use
+    35-45): beyond it the position error grows rather than the tilt (docs/controller.md#acceleration-limit)."""
+    min_thrust_share: Real = Field(0.3, gt=0.0, lt=1.0)
+    """The least collective thrust the commanded base acceleration may ask, as a share of the weight (the thrust
+    direction stays defined: a bump never asks the base to fall at g)."""
+    priorities: Priorities | None = None
+    """``wbc-hqp``: the task levels, strictest first, each a list of task names (weights inside a level keep their
+    meaning); null: :data:`DEFAULT_PRIORITIES`. Every task the controller has must be in one level."""
+
+    @model_validator(mode="after")
+    def _priorities_for_the_hierarchy(self):
+        if self.priorities is not None and self.type != "wbc-hqp":
+            raise ValueError(f"priorities: only wbc-hqp orders its tasks (this controller is {self.type})")
+        return self
 
     @property
     def label(self) -> str:
         """The profile's name, with ", modified" when a field the profile sets was changed (integral and solver
         are choices of their own)."""
-        pure = ControllerConfig(type=self.type, profile=self.profile, integral=self.integral, solver=self.solver)
+        pure = ControllerConfig(type=self.type, profile=self.profile, integral=self.integral, solver=self.solver,
+                                priorities=self.priorities)
         return self.profile if pure == self else f"{self.profile}, modified"
 
     joint_margin_field: ClassVar[str] = "controller.joint_limits.margin_rad"

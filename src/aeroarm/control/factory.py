@@ -3,6 +3,8 @@
 - ``wbc-qp``: the paper's whole-body QP with every limit (thrust, joint torque, joint position rows).
 - ``wbc-unconstrained``: the same tasks, weights and integral with the underactuation equality only, the
   command clipped to the actuator limits afterwards (the ablation of the paper's constraints).
+- ``wbc-hqp``: the same tasks, limits and integral solved as a strict hierarchy of ``controller.priorities``
+  (:mod:`aeroarm.control.hierarchy`).
 - ``geometric``: Lee et al.'s SE(3) controller on the multirotor and the arm on its own
   (:mod:`aeroarm.control.geometric`).
 
@@ -14,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from aeroarm.control.config import ControllerConfig
+from aeroarm.control.config import DEFAULT_PRIORITIES, ControllerConfig
 from aeroarm.control.controller import ActuatorLimits, Controller
 from aeroarm.control.geometric import GeometricController
 from aeroarm.control.geometric_config import GeometricConfig
@@ -31,7 +33,9 @@ from aeroarm.control.tasks import (
     ThrustDirectionTask,
     YawVectorTask,
 )
+from aeroarm.control.tasks.acceleration_limit import AccelerationLimit
 from aeroarm.control.wbc import WholeBodyController
+from aeroarm.errors import InputError
 from aeroarm.model.dynamics import ControllerModel
 from aeroarm.robot.description import RobotDescription
 
@@ -43,7 +47,9 @@ def wbc_tasks(config: ControllerConfig, description: RobotDescription) -> list[T
     and, when enabled, the posture task."""
     g, w, reg = config.gains, config.weights, config.regularisation
     n = description.n_joints
-    base = BasePositionTask(np.array(g.kp_base), np.array(g.kv_base), np.array(w.base))
+    base = BasePositionTask(np.array(g.kp_base), np.array(g.kv_base), np.array(w.base),
+                            AccelerationLimit(config.max_tilt_rad, config.min_thrust_share),
+                            along_thrust=config.type == "wbc-hqp")
     tasks: list[Task] = [
         base,
         YawVectorTask(np.array(g.kp_yaw), np.array(g.kv_yaw), np.array(w.yaw)),
@@ -59,7 +65,7 @@ def wbc_tasks(config: ControllerConfig, description: RobotDescription) -> list[T
     ]
     if len(description.airframe.rotors) > 4:
         tasks.append(RotorRedundancyTask(reg.weight_rotor_redundancy))
-    if config.posture.enabled:
+    if config.posture.enabled or (config.posture.enabled is None and config.type == "wbc-hqp"):
         p = config.posture
         tasks.append(PostureTask(description.airframe.home_posture.copy(), p.kp, p.kv, p.weight))
     return tasks
@@ -69,7 +75,7 @@ def wbc_limits(config: ControllerConfig, description: RobotDescription, dt: floa
     """The underactuation equality, then (``wbc-qp`` only) the rotor thrust, joint torque and joint position
     rows."""
     limits: list[Limit] = [UnderactuationLimit()]
-    if config.type == "wbc-qp":
+    if config.type in ("wbc-qp", "wbc-hqp"):
         rows = config.joint_limits
         limits += [
             ThrustLimit(),
@@ -98,8 +104,31 @@ def make_controller(config: ControllerConfig | GeometricConfig, model: Controlle
         return GeometricController(model, config, dt)
     description = model.description
     actuators = ActuatorLimits.of(description)
+    tasks = wbc_tasks(config, description)
     return WholeBodyController(
-        f"{config.type} ({config.label}{'' if config.integral else ', no integral'})", model, wbc_tasks(config, description),
+        f"{config.type} ({config.label}{'' if config.integral else ', no integral'})", model, tasks,
         wbc_limits(config, description, dt), make_solver(config.solver), integral_action(config, actuators),
         actuators, dt, clip=config.type == "wbc-unconstrained",
+        priorities=task_levels(config, [task.name for task in tasks]) if config.type == "wbc-hqp" else None,
     )
+
+
+def task_levels(config: ControllerConfig, names: list[str]) -> tuple[tuple[str, ...], ...]:
+    """``wbc-hqp``'s levels over the tasks ``names`` it has: ``controller.priorities``, or the default order with
+    the tasks it does not have left out; an :class:`InputError` naming ``controller.priorities.K`` for a task it
+    does not have, or a task of its own in no level."""
+    if config.priorities is None:
+        levels = [tuple(name for name in level if name in names) for level in DEFAULT_PRIORITIES]
+        return tuple(level for level in levels if level)
+    for k, level in enumerate(config.priorities):
+        absent = [name for name in level if name not in names]
+        if absent:
+            raise InputError(f"controller.priorities.{k}: this controller has no task {absent[0]!r} (its tasks: "
+                             f"{', '.join(names)}; rotor_redundancy needs more than four rotors, posture "
+                             "controller.posture.enabled)")
+    listed = {name for level in config.priorities for name in level}
+    missing = [name for name in names if name not in listed]
+    if missing:
+        raise InputError(f"controller.priorities: task {missing[0]!r} is in no level (every task of the controller "
+                         f"must be: {', '.join(names)})")
+    return tuple(tuple(level) for level in config.priorities)

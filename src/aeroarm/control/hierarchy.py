@@ -9,20 +9,23 @@ so far, x = x_k + Z z, and level k's QP is over z (docs/controller.md#task-prior
 
     min 1/2 z^T (Z^T H_k Z) z + (Z^T (H_k x_k + c_k))^T z   s.t.  G Z z <= h - G x_k.
 
-Each level has its own persistent DAQP workspace; DAQP's proximal-point iterations solve the semidefinite level QPs
+When the level's own optimum there (least norm in z) meets the limits, it is the level's solution and no QP is
+solved (most steps of an unsaturated flight); otherwise each level has its own persistent DAQP workspace; DAQP's proximal-point iterations solve the semidefinite level QPs
 (quadprog, the cross-check, needs a tiny ``eps``). A level whose null space is empty is already decided by the levels above.
 """
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+from scipy.linalg import lapack
 
-from aeroarm.control.qp import QPProblem, QPSolution, make_solver
-from aeroarm.conventions import Matrix, Vector
+from aeroarm.control.qp import ACTIVE_TOLERANCE, QPProblem, QPSolution, make_solver
+from aeroarm.conventions import Matrix, Vector, constant
 
 REGULARISATION = {"daqp": 0.0, "quadprog": 1e-12}
 """eps of each solver, relative to the projected Hessian's largest diagonal entry (and at least 1): DAQP solves the
@@ -30,6 +33,8 @@ semidefinite QPs exactly by its proximal-point iterations (DAQP_SETTINGS), quadp
 DAQP_SETTINGS = {"primal_tol": 1e-10, "eps_prox": 1e-6, "eta_prox": 1e-12}
 """DAQP in the cascade: a tight feasibility tolerance (its default, 1e-6, lets a level give up a little of what it
 owes the levels below) and proximal-point iterations run to 1e-12 (each level's projected Hessian is singular)."""
+RIDGE = 1e-12
+"""The ridge of :func:`level_residuals`' solve, relative to the level's largest weight."""
 NULL_TOLERANCE = 1e-9
 """An eigenvalue of a projected Hessian below this times its largest (and at least 1) spans the null space left."""
 
@@ -56,13 +61,39 @@ class HierarchySolution(NamedTuple):
     levels: tuple[LevelResult, ...]
 
 
-def level_residual(level: Level, x: Vector) -> float:
-    """sqrt(2 (f(x) - min f)) of a level's objective over all x (no constraint): the weighted norm of its tasks'
-    rows' residual when they can all be met."""
-    h, c = level.hessian, level.gradient
-    minimum = -0.5 * float(c @ np.linalg.lstsq(h, c, rcond=None)[0])
-    value = 0.5 * float(x @ h @ x) + float(c @ x)
-    return float(np.sqrt(max(0.0, 2.0 * (value - minimum))))
+def level_residuals(levels: Sequence[Level], x: Vector) -> Vector:
+    """sqrt(2 (f(x) - min f)) of each level's objective, min over all x (no constraint, no level above): the
+    weighted norm of its tasks' rows' residual when they can all be met. (c lies in the range of H, a sum of
+    J^T W J: min f = -c^T H^+ c / 2, solved with a ridge far below any weight.)"""
+    residuals = np.empty(len(levels))
+    for k, level in enumerate(levels):
+        h, c = level.hessian, level.gradient
+        value = 0.5 * float(x @ h @ x) + float(c @ x)
+        residuals[k] = np.sqrt(max(0.0, 2.0 * (value - _minimum(h, c))))
+    return residuals
+
+
+def _minimum(h: Matrix, c: Vector) -> float:
+    """min over x of 1/2 x^T H x + c^T x, c in the range of H (H >= 0): by a Cholesky solve of H + ridge I
+    (LAPACK's, directly: the cascade's hot path), by least squares if that fails."""
+    ridged = h + RIDGE * max(1.0, float(h.diagonal().max())) * _identity(c.size)
+    _, solution, info = lapack.dposv(ridged, c)
+    if info != 0:
+        solution = np.linalg.lstsq(h, c, rcond=None)[0]
+    return -0.5 * float(c @ solution)
+
+
+@functools.lru_cache(maxsize=8)
+def _identity(n: int) -> Matrix:
+    """The n x n identity (read-only, shared)."""
+    return constant(np.eye(n))
+
+
+def _eigh(matrix: Matrix) -> tuple[Vector, Matrix]:
+    """Eigenvalues (ascending) and eigenvectors of a symmetric matrix: LAPACK's dsyevd directly (numpy's eigh
+    costs twice as much on these small matrices), numpy's if it does not converge."""
+    values, vectors, info = lapack.dsyevd(matrix)
+    return (values, vectors) if info == 0 else np.linalg.eigh(matrix)
 
 
 class CascadeSolver:
@@ -82,39 +113,53 @@ class CascadeSolver:
         while len(self._solvers) < len(levels):
             self._solvers.append(make_solver(self._solver_name, DAQP_SETTINGS))
         x, basis = _equality_solution(limits.eq_matrix, limits.eq_vector, limits.hessian.shape[0])
-        g, h = limits.ineq_matrix, limits.ineq_vector
-        results: list[LevelResult] = []
-        iterations, solved = 0, False
+        n = x.size
+        moves = np.vstack([basis, limits.ineq_matrix @ basis])  # a step z moves x by basis z, G x by rows z
+        slack = limits.ineq_vector - limits.ineq_matrix @ x
+        tolerance = ACTIVE_TOLERANCE * (1.0 + np.abs(limits.ineq_vector))
+        counts: list[tuple[int, int]] = []
+        solved = False
         for k, level in enumerate(levels):
+            basis, rows = moves[:n], moves[n:]
             if basis.shape[1] == 0:  # decided by the levels above
-                results.append(LevelResult(level_residual(level, x), 0, 0))
-                continue
+                counts += [(0, 0)] * (len(levels) - k)
+                break
             projected = basis.T @ level.hessian @ basis
-            scale = max(1.0, float(np.max(np.diag(projected))))
-            problem = QPProblem(projected + self._epsilon * scale * np.eye(basis.shape[1]),
-                                basis.T @ (level.hessian @ x + level.gradient), np.zeros((0, basis.shape[1])),
-                                np.zeros(0), g @ basis, _slack(h - g @ x, solved))
-            solution = self._solvers[k].solve(problem)
-            if not solution.ok:
-                if not solved:
-                    return HierarchySolution(QPSolution(None, False, solution.status, iterations + solution.iterations,
-                                                        (time.perf_counter() - start) * 1e6), tuple(results))
-                results += [LevelResult(level_residual(rest, x), 0, 0) for rest in levels[k:]]
-                break  # numerically stuck: keep what the levels above decided
-            x = x + basis @ solution.x
-            iterations, solved = iterations + solution.iterations, True
-            results.append(LevelResult(level_residual(level, x), solution.iterations,
-                                       int(np.count_nonzero(problem.active_set(solution.x)))))
-            values, vectors = np.linalg.eigh(projected)
-            basis = basis @ vectors[:, values <= NULL_TOLERANCE * max(1.0, float(values[-1]))]
-        return HierarchySolution(QPSolution(x, True, "optimal", iterations, (time.perf_counter() - start) * 1e6),
-                                 tuple(results))
+            gradient = basis.T @ (level.hessian @ x + level.gradient)
+            values, vectors = _eigh(projected)
+            null = values <= NULL_TOLERANCE * max(1.0, float(values[-1]))
+            z = (vectors / np.where(null, -np.inf, -values)) @ (vectors.T @ gradient)  # its own optimum there
+            step = moves @ z
+            if (step[n:] <= slack).all():  # it meets the limits: no QP to solve
+                counts.append((0, int(np.count_nonzero(slack - step[n:] <= tolerance))))
+            else:
+                problem = QPProblem(projected + self._epsilon * max(1.0, float(values[-1])) * np.eye(z.size),
+                                    gradient, np.zeros((0, z.size)), np.zeros(0), rows, slack)
+                solution = self._solvers[k].solve(problem)
+                if not solution.ok:
+                    if not solved:
+                        return HierarchySolution(QPSolution(None, False, solution.status, solution.iterations,
+                                                            (time.perf_counter() - start) * 1e6), ())
+                    counts += [(0, 0)] * (len(levels) - k)
+                    break  # numerically stuck: keep what the levels above decided
+                z = solution.x
+                step = moves @ z
+                counts.append((solution.iterations, int(np.count_nonzero(problem.active_set(z)))))
+            x = x + step[:n]
+            slack, solved = _slack(slack - step[n:]), True
+            moves = moves @ vectors[:, null]
+        if not solved and np.any(slack < -tolerance):
+            return HierarchySolution(QPSolution(None, False, "the equalities leave no freedom and break the limits", 0,
+                                                (time.perf_counter() - start) * 1e6), ())
+        results = tuple(LevelResult(float(r), i, a) for r, (i, a) in zip(level_residuals(levels, x), counts))
+        return HierarchySolution(QPSolution(x, True, "optimal", sum(i for i, _ in counts),
+                                            (time.perf_counter() - start) * 1e6), results)
 
 
-def _slack(slack: Vector, solved: bool) -> Vector:
+def _slack(slack: Vector) -> Vector:
     """h - G x_k for the next level: once a level has solved, x_k meets the limits (to the solver's tolerance), so
     what it meets stays met (z = 0 is feasible: no level can fail on a rounding-sized violation)."""
-    return np.maximum(slack, 0.0) if solved else slack
+    return np.maximum(slack, 0.0)
 
 
 def _equality_solution(a: Matrix, b: Vector, n: int) -> tuple[Vector, Matrix]:

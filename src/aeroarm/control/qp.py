@@ -40,13 +40,7 @@ class QPProblem(NamedTuple):
         than the widest term) are padded with zeros."""
         n = max([h.shape[0] for h, _ in objectives] + [a.shape[1] for a, _ in equalities]
                 + [g.shape[1] for _, g, _ in inequalities])
-        hessian = _square(objectives[0][0], n) + _square(objectives[1][0], n) if len(objectives) > 1 else \
-            _square(objectives[0][0], n).copy()
-        gradient = _columns(objectives[0][1], n) + _columns(objectives[1][1], n) if len(objectives) > 1 else \
-            _columns(objectives[0][1], n).copy()
-        for h, c in objectives[2:]:
-            hessian += _square(h, n)
-            gradient += _columns(c, n)
+        hessian, gradient = summed(objectives, n)
         return QPProblem(
             hessian=0.5 * (hessian + hessian.T),
             gradient=gradient,
@@ -100,6 +94,19 @@ def _blocks(names: tuple[str, ...]) -> dict[str, slice]:
         start = blocks[name].start if name in blocks else i
         blocks[name] = slice(start, i + 1)
     return blocks
+
+
+def summed(objectives: Sequence[tuple[Matrix, Vector]], n: int) -> tuple[Matrix, Vector]:
+    """(sum H, sum c) of objectives over the leading entries of an n-vector x (in order; one objective's own
+    arrays when it is the only one and n wide, new arrays otherwise)."""
+    if len(objectives) == 1:
+        return _square(objectives[0][0], n), _columns(objectives[0][1], n)
+    hessian = _square(objectives[0][0], n) + _square(objectives[1][0], n)
+    gradient = _columns(objectives[0][1], n) + _columns(objectives[1][1], n)
+    for h, c in objectives[2:]:
+        hessian += _square(h, n)
+        gradient += _columns(c, n)
+    return hessian, gradient
 
 
 def _square(h: Matrix, n: int) -> Matrix:

@@ -9,7 +9,7 @@ from aeroarm.control.geometric_config import GeometricConfig
 from aeroarm.schema import tagged_union
 
 CONFIGS: dict[str, type] = {"wbc-qp": ControllerConfig, "wbc-unconstrained": ControllerConfig,
-                            "geometric": GeometricConfig}
+                            "wbc-hqp": ControllerConfig, "geometric": GeometricConfig}
 """The configuration class of each ``controller.type``."""
 CONTROLLER_TYPES = tuple(CONFIGS)
 

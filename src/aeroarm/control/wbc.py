@@ -18,10 +18,11 @@ from typing import NamedTuple
 import numpy as np
 
 from aeroarm.control.controller import ActuatorLimits, CLIPPED_COLUMNS, Command, Conditions
+from aeroarm.control.hierarchy import CascadeSolver, Level, LevelResult
 from aeroarm.control.integral import IntegralAction
 from aeroarm.control.limits.limit import Limit
 from aeroarm.control.limits.wrench import AffineForce
-from aeroarm.control.qp import QPProblem, QPSolution, QPSolver
+from aeroarm.control.qp import QPProblem, QPSolution, QPSolver, summed
 from aeroarm.control.step_inputs import StepInputs
 from aeroarm.control.tasks.rows import Task, TaskObjective
 from aeroarm.conventions import JOINTS
@@ -49,7 +50,7 @@ class WholeBodyController:
 
     def __init__(self, name: str, model: ControllerModel, tasks: Sequence[Task], limits: Sequence[Limit],
                  solver: QPSolver, integral: IntegralAction | None, actuators: ActuatorLimits, dt: float,
-                 clip: bool = False) -> None:
+                 clip: bool = False, priorities: Sequence[Sequence[str]] | None = None) -> None:
         self.name = name
         self.model = model
         self.nominal_model = model
@@ -61,6 +62,9 @@ class WholeBodyController:
         self.actuators = actuators
         self.dt = dt
         self.clip = clip
+        self.priorities = None if priorities is None else tuple(tuple(level) for level in priorities)
+        """The task levels of a strict hierarchy (``wbc-hqp``), strictest first; None: one weighted objective."""
+        self.cascade = None if priorities is None else CascadeSolver(solver.name)
         self._relaxable = [limit.name for limit in self.limits if limit.relaxable and not limit.equality]
         self._inequalities = [limit.name for limit in self.limits if not limit.equality]
         self._row_names: tuple[str, ...] = ()
@@ -68,7 +72,9 @@ class WholeBodyController:
     @property
     def attrs(self) -> dict[str, str]:
         """The limit each QP inequality row belongs to, in order (once the first step has built them)."""
-        return {"qp_active_rows": ",".join(self._row_names)} if self._row_names else {}
+        rows = {"qp_active_rows": ",".join(self._row_names)} if self._row_names else {}
+        levels = {} if self.priorities is None else {"hqp_levels": ";".join(",".join(level) for level in self.priorities)}
+        return {**rows, **levels}
 
     @property
     def columns(self) -> dict[str, str]:
@@ -86,6 +92,12 @@ class WholeBodyController:
             **{f"active_{name}": f"rows of the {name} limit active at the solution" for name in self._inequalities},
             **{f"task_error_{task.name}": f"the {task.name} task's error, reference - actual (its frame and units)"
                for task in self.tasks},
+            **({} if self.priorities is None else {
+                "hqp_residual": "each priority level's weighted residual norm at the solution (levels: the "
+                                "hqp_levels attribute)",
+                "hqp_iterations": "each level's QP iterations",
+                "hqp_active": "each level's inequality rows active at its solution",
+            }),
         }
 
     def reset(self, state: RobotState) -> None:
@@ -122,7 +134,7 @@ class WholeBodyController:
         built = self.build_problem(state, ref)
         problem, terms, force = built.problem, built.inputs.terms, built.inputs.force
         self._row_names = problem.ineq_names
-        solution, fallback = self._solve(problem)
+        solution, fallback, levels = self._solve(problem, built.tasks)
         allocation = self.actuators.allocation
         if solution.x is not None:
             nv = state.nu.size
@@ -163,23 +175,46 @@ class WholeBodyController:
             **{f"active_{name}": int(np.count_nonzero(active[blocks[name]])) if name in blocks else 0
                for name in self._inequalities},
             **{f"task_error_{term.name}": term.error for term in built.tasks if term.error is not None},
+            **({} if self.priorities is None else _level_diagnostics(levels, len(self.priorities))),
         }
         return Command(command.thrusts, command.joint_torques, command.generalised_force, diagnostics)
 
-    def _solve(self, problem: QPProblem) -> tuple[QPSolution, int]:
-        """The QP; if it fails, without the relaxable limits' rows; if that fails too, no solution (safe
-        command)."""
-        solution = self.solver.solve(problem)
+    def _solve(self, problem: QPProblem, tasks: Sequence[TaskObjective],
+               ) -> tuple[QPSolution, int, tuple[LevelResult, ...]]:
+        """The QP (or the hierarchy of its tasks); if it fails, without the relaxable limits' rows; if that fails
+        too, no solution (safe command). Also each level's result (a hierarchy's; none otherwise)."""
+        solution, levels = self._attempt(problem, tasks)
         if solution.ok or not self._relaxable:
-            return (solution, FALLBACK_NONE) if solution.ok else self._safe(solution, None)
-        relaxed = self.solver.solve(problem.without(self._relaxable))
+            return (solution, FALLBACK_NONE, levels) if solution.ok else (*self._safe(solution, None), ())
+        relaxed, levels = self._attempt(problem.without(self._relaxable), tasks)
         if relaxed.ok:
-            return QPSolution(relaxed.x, True, f"{solution.status}; solved without {', '.join(self._relaxable)} rows",
-                              relaxed.iterations, solution.solve_time_us + relaxed.solve_time_us), FALLBACK_RELAXED
-        return self._safe(solution, relaxed)
+            return (QPSolution(relaxed.x, True, f"{solution.status}; solved without {', '.join(self._relaxable)} rows",
+                               relaxed.iterations, solution.solve_time_us + relaxed.solve_time_us), FALLBACK_RELAXED,
+                    levels)
+        return (*self._safe(solution, relaxed), ())
+
+    def _attempt(self, problem: QPProblem, tasks: Sequence[TaskObjective]) -> tuple[QPSolution, tuple[LevelResult, ...]]:
+        if self.cascade is None:
+            return self.solver.solve(problem), ()
+        by_name = {task.name: task for task in tasks}
+        n = problem.hessian.shape[0]
+        levels = [Level(level, *summed([(by_name[name].hessian, by_name[name].gradient) for name in level], n))
+                  for level in self.priorities]
+        result = self.cascade.solve(problem, levels)
+        return result.solution, result.levels
 
     @staticmethod
     def _safe(solution: QPSolution, relaxed: QPSolution | None) -> tuple[QPSolution, int]:
         tried = [solution] if relaxed is None else [solution, relaxed]
         return QPSolution(None, False, "; ".join(s.status for s in tried) + "; safe command", 0,
                           sum(s.solve_time_us for s in tried)), FALLBACK_SAFE
+
+
+def _level_diagnostics(levels: Sequence[LevelResult], count: int) -> dict[str, np.ndarray]:
+    """The per-level columns of a hierarchy's step (NaN residuals and zeros when it gave the safe command)."""
+    if not levels:
+        return {"hqp_residual": np.full(count, np.nan), "hqp_iterations": np.zeros(count, dtype=int),
+                "hqp_active": np.zeros(count, dtype=int)}
+    return {"hqp_residual": np.array([level.residual for level in levels]),
+            "hqp_iterations": np.array([level.iterations for level in levels]),
+            "hqp_active": np.array([level.active for level in levels])}

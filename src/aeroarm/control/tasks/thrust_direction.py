@@ -54,7 +54,7 @@ class ThrustDirectionTask(RowTask):
     def rows(self, inputs: StepInputs) -> TaskRows:
         target = self.base.target(inputs)
         if self.integral_tilt:
-            target = target + inputs.integral_force[BASE_LINEAR] / inputs.terms.mass[0, 0]
+            target = self.base.limit.limited(target + inputs.integral_force[BASE_LINEAR] / inputs.terms.mass[0, 0])
         direction_d = desired_thrust_direction(target, self.min_norm)
         state = inputs.state
         r = state.rotation
