@@ -16,11 +16,12 @@ from test_inputs import _without_root_override, assert_one_line_error, run_cli
 def test_bench_reports_every_key_as_a_finite_positive_number() -> None:
     result = bench(repeat=1, duration_s=1.0)
     numbers = [result["floor_us"], result["step_us"]["median"], result["step_us"]["p99"], result["step_over_floor"],
+               result["hqp_step_us"]["median"], result["hqp_step_us"]["p99"], result["hqp_over_step"],
                *result["rtf"].values(), result["loop_over_plant"], result["sensing_us"], result["qp_iterations_mean"]]
     assert sorted(result["rtf"]) == ["plant_only", "s2_truth", "s3_sensing"]
     assert all(math.isfinite(x) and x > 0 for x in numbers)
     assert result["states"] == 201 and result["machine"]["packages"]["mujoco"]
-    assert "floor" in table(result)
+    assert "floor" in table(result) and "wbc-hqp" in table(result)
 
 
 @pytest.fixture()

@@ -16,6 +16,14 @@ def bad_set(override: str, words: str, named: bool = True) -> Case:
                 f"--set {override}: {words}" if named else words)
 
 
+def bad_priorities(levels: str, words: str, named: bool = True) -> Case:
+    """``run s3-sensing`` with ``wbc-hqp`` and ``controller.priorities=LEVELS``: a malformed list is the ``--set``'s
+    error; one that does not fit the controller's tasks (``named=False``) is known once the controller is built."""
+    override = f"controller.priorities={levels}"
+    return Case(f"priorities {levels}", ("run", "s3-sensing", "--set", "controller.type=wbc-hqp", "--set", override,
+                                         "--out", "{tmp}/run"), f"--set {override}: {words}" if named else words)
+
+
 def write(name: str, text: str | bytes):
     """A setup that writes ``name`` in the case's folder."""
 
@@ -84,6 +92,17 @@ CASES = [
     bad_set("disturbances=[{type: payload, mass: 0.1, offset: [1e6, 0, 0]}]", "disturbances.0.offset"),
     bad_set("disturbances=[{type: rotor_fault, rotor: 1, efficiency: 1.5}]", "disturbances.0.efficiency"),
     bad_set("controller.type=mpc", "controller.type: unknown type 'mpc'"),
+    bad_set("controller.priorities=[[end_effector]]", "controller.priorities: only wbc-hqp orders its tasks"),
+    bad_priorities("[[end_effector], [posture, end_effector]]",
+                   "controller.priorities.1: task 'end_effector' is already in level 0"),
+    bad_priorities("[[end_effector], []]", "controller.priorities.1: List should have at least 1 item"),
+    bad_priorities("[[elbow]]", "controller.priorities.0.0: Input should be"),
+    bad_priorities("[[rotor_redundancy], [end_effector, posture, thrust_direction, base_position, yaw_vector, "
+                   "regularisation]]", "controller.priorities.0: this controller has no task 'rotor_redundancy'",
+                   named=False),
+    bad_priorities("[[end_effector]]", "controller.priorities: task 'base_position' is in no level", named=False),
+    bad_set("controller.max_tilt_rad=2", "controller.max_tilt_rad"),
+    bad_set("controller.min_thrust_share=1.5", "controller.min_thrust_share"),
     bad_set("reference.end_effector.start=[1, x, 2]", "reference.end_effector.start.1: Input should be a valid number"),
     bad_set("robot=nowhere/airframe.yaml", "{tmp}/nowhere/airframe.yaml: file not found", named=False),
     Case("unknown scenario", ("run", "s99-nothing"), "s99-nothing: no such scenario file"),

@@ -177,7 +177,9 @@ class ControllerConfig(BaseModel):
     @model_validator(mode="after")
     def _priorities_for_the_hierarchy(self):
         if self.priorities is not None and self.type != "wbc-hqp":
-            raise ValueError(f"priorities: only wbc-hqp orders its tasks (this controller is {self.type})")
+            raise ValidationError.from_exception_data("priorities", [InitErrorDetails(
+                type=PydanticCustomError("hierarchy_only", "only wbc-hqp orders its tasks (this controller is {type})",
+                                         {"type": self.type}), loc=("priorities",), input=self.priorities)])
         return self
 
     @property

@@ -65,12 +65,9 @@ def level_residuals(levels: Sequence[Level], x: Vector) -> Vector:
     """sqrt(2 (f(x) - min f)) of each level's objective, min over all x (no constraint, no level above): the
     weighted norm of its tasks' rows' residual when they can all be met. (c lies in the range of H, a sum of
     J^T W J: min f = -c^T H^+ c / 2, solved with a ridge far below any weight.)"""
-    residuals = np.empty(len(levels))
-    for k, level in enumerate(levels):
-        h, c = level.hessian, level.gradient
-        value = 0.5 * float(x @ h @ x) + float(c @ x)
-        residuals[k] = np.sqrt(max(0.0, 2.0 * (value - _minimum(h, c))))
-    return residuals
+    values = [2.0 * float((0.5 * (level.hessian @ x) + level.gradient) @ x - _minimum(level.hessian, level.gradient))
+              for level in levels]
+    return np.sqrt(np.maximum(values, 0.0))
 
 
 def _minimum(h: Matrix, c: Vector) -> float:
@@ -147,7 +144,8 @@ class CascadeSolver:
                 counts.append((solution.iterations, int(np.count_nonzero(problem.active_set(z)))))
             x = x + step[:n]
             slack, solved = _slack(slack - step[n:]), True
-            moves = moves @ vectors[:, null]
+            if k + 1 < len(levels):
+                moves = moves @ vectors[:, null]
         if not solved and np.any(slack < -tolerance):
             return HierarchySolution(QPSolution(None, False, "the equalities leave no freedom and break the limits", 0,
                                                 (time.perf_counter() - start) * 1e6), ())
@@ -166,7 +164,9 @@ def _equality_solution(a: Matrix, b: Vector, n: int) -> tuple[Vector, Matrix]:
     """The least-norm x of A x = b and an orthonormal basis of ker(A) (all of R^n without rows)."""
     if a.shape[0] == 0:
         return np.zeros(n), np.eye(n)
-    u, s, vt = np.linalg.svd(a)
+    u, s, vt, info = lapack.dgesdd(a, full_matrices=1)  # LAPACK directly, as in _eigh
+    if info != 0:
+        u, s, vt = np.linalg.svd(a)
     rank = int(np.count_nonzero(s > NULL_TOLERANCE * max(1.0, float(s[0]))))
     x = vt[:rank].T @ ((u[:, :rank].T @ b) / s[:rank])
     return x, vt[rank:].T

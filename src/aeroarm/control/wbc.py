@@ -65,6 +65,9 @@ class WholeBodyController:
         self.priorities = None if priorities is None else tuple(tuple(level) for level in priorities)
         """The task levels of a strict hierarchy (``wbc-hqp``), strictest first; None: one weighted objective."""
         self.cascade = None if priorities is None else CascadeSolver(solver.name)
+        names = [task.name for task in self.tasks]
+        self._level_tasks = () if priorities is None else \
+            tuple(tuple(names.index(name) for name in level) for level in self.priorities)
         self._relaxable = [limit.name for limit in self.limits if limit.relaxable and not limit.equality]
         self._inequalities = [limit.name for limit in self.limits if not limit.equality]
         self._row_names: tuple[str, ...] = ()
@@ -196,10 +199,9 @@ class WholeBodyController:
     def _attempt(self, problem: QPProblem, tasks: Sequence[TaskObjective]) -> tuple[QPSolution, tuple[LevelResult, ...]]:
         if self.cascade is None:
             return self.solver.solve(problem), ()
-        by_name = {task.name: task for task in tasks}
         n = problem.hessian.shape[0]
-        levels = [Level(level, *summed([(by_name[name].hessian, by_name[name].gradient) for name in level], n))
-                  for level in self.priorities]
+        levels = [Level(names, *summed([(tasks[k].hessian, tasks[k].gradient) for k in indices], n))
+                  for names, indices in zip(self.priorities, self._level_tasks)]
         result = self.cascade.solve(problem, levels)
         return result.solution, result.levels
 

@@ -6,6 +6,8 @@
   states.
 - ``step_us``: the whole controller step on the same states, in the same order (median, p99);
   ``step_over_floor`` their median ratio.
+- ``hqp_step_us``: the ``wbc-hqp`` controller's step (median, p99), stepped in turn with ``wbc-qp`` on each state;
+  ``hqp_over_step`` the ratio of their medians.
 - ``rtf``: real-time factors of the plant alone replaying the recorded commands (``plant_only``) and of the two
   closed loops s2-tracking (truth) and s3-sensing (sensors and estimators), logging on, figures off (median
   over ``repeat``); ``loop_over_plant`` = plant_only / s2_truth.
@@ -19,7 +21,7 @@ import os
 import platform
 import tempfile
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import daqp
@@ -92,26 +94,32 @@ def _daqp_us(problems: list[QPProblem]) -> list[float]:
     return times
 
 
-def _controller_times(scenario: Scenario, setup: Setup, columns: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """(full step [us], floor [us]) on each recorded state, the controller stepped through them in order."""
+def _controller_times(scenarios: Sequence[Scenario], setup: Setup, columns: Mapping[str, np.ndarray],
+                      ) -> tuple[list[np.ndarray], np.ndarray]:
+    """(each scenario's controller step [us], floor [us]) on each recorded state: the controllers stepped through
+    the states in order, in turn on each state (the machine's drifts hit them alike); the floor is of the first's
+    QP."""
     model = ControllerModel(setup.model)
-    controller = make_controller(scenario.controller, model, scenario.control_period)
-    if not isinstance(controller, WholeBodyController):
-        raise TypeError("bench measures the whole-body QP controller")
-    recording = _RecordingSolver(controller.solver)
-    controller.solver = recording
+    controllers = [make_controller(scenario.controller, model, scenario.control_period) for scenario in scenarios]
+    if not all(isinstance(controller, WholeBodyController) for controller in controllers):
+        raise TypeError("bench measures the whole-body QP controllers")
+    recording = _RecordingSolver(controllers[0].solver)
+    controllers[0].solver = recording
     states = _states(columns)
     reference = setup.reference
-    controller.reset(states[0])
-    step, pinocchio = [], []
+    for controller in controllers:
+        controller.reset(states[0])
+    steps: list[list[float]] = [[] for _ in controllers]
+    pinocchio = []
     for k, state in enumerate(states):
-        ref = reference.at(k * scenario.control_period)
-        start = time.perf_counter()
-        controller.step(state, ref)
-        step.append((time.perf_counter() - start) * 1e6)
+        ref = reference.at(k * scenarios[0].control_period)
+        for controller, times in zip(controllers, steps):
+            start = time.perf_counter()
+            controller.step(state, ref)
+            times.append((time.perf_counter() - start) * 1e6)
         pinocchio.append(_pinocchio_us(model, state))
     solves = _daqp_us(recording.problems[: len(states)])
-    return np.array(step), np.array(pinocchio) + np.array(solves)
+    return [np.array(times) for times in steps], np.array(pinocchio) + np.array(solves)
 
 
 def _plant_replay(setup: Setup, scenario: Scenario, columns: Mapping[str, np.ndarray],
@@ -164,7 +172,8 @@ def bench(repeat: int = 3, duration_s: float | None = None) -> dict:
     if recorded.status != "ok":
         raise SimulationError(f"bench: s2-tracking did not run ok: {recorded.cause}")
     columns = recorded.columns()
-    step, floor = _controller_times(s2, s2_setup, columns)
+    hqp = load_scenario("s2-tracking", [*overrides, "controller.type=wbc-hqp"])
+    (step, hqp_step), floor = _controller_times([s2, hqp], s2_setup, columns)
     plant_only = float(np.median([s2.duration_s / _plant_replay(s2_setup, s2, columns, None) for _ in range(repeat)]))
     sensing = SensingLoop(s3.sensing, s3.seed, s3.control_period)
     sensing_s = _plant_replay(s3_setup, s3, columns, sensing)
@@ -174,6 +183,8 @@ def bench(repeat: int = 3, duration_s: float | None = None) -> dict:
         "floor_us": float(np.median(floor)),
         "step_us": {"median": float(np.median(step)), "p99": float(np.percentile(step, 99))},
         "step_over_floor": float(np.median(step) / np.median(floor)),
+        "hqp_step_us": {"median": float(np.median(hqp_step)), "p99": float(np.percentile(hqp_step, 99))},
+        "hqp_over_step": float(np.median(hqp_step) / np.median(step)),
         "rtf": {"plant_only": plant_only, "s2_truth": s2_truth, "s3_sensing": s3_sensing},
         "loop_over_plant": plant_only / s2_truth,
         "sensing_us": sensing_s / len(columns["time"]) * 1e6,
@@ -191,6 +202,9 @@ def table(result: dict) -> str:
         ("floor (Pinocchio + DAQP update and solve)", f"{result['floor_us']:.1f} us"),
         ("controller step, median / p99", f"{result['step_us']['median']:.1f} / {result['step_us']['p99']:.1f} us"),
         ("step / floor", f"{result['step_over_floor']:.1f}x"),
+        ("wbc-hqp controller step, median / p99",
+         f"{result['hqp_step_us']['median']:.1f} / {result['hqp_step_us']['p99']:.1f} us"),
+        ("wbc-hqp step / wbc-qp step (medians)", f"{result['hqp_over_step']:.2f}x"),
         ("real-time factor: plant alone (replay)", f"{rtf['plant_only']:.1f}"),
         ("real-time factor: s2-tracking, truth", f"{rtf['s2_truth']:.1f}"),
         ("real-time factor: s3-sensing", f"{rtf['s3_sensing']:.1f}"),

@@ -28,6 +28,7 @@ def simulate_into(directory: Path, scenario: Scenario, setup: Setup,
     (directory / "config.yaml").write_text(scenario_yaml(scenario))
     (directory / "metrics.json").write_text(json.dumps(metrics.to_json(), indent=2, allow_nan=False))
     if log.steps.n_steps:  # a run that stopped before its first control step has nothing to plot
-        write_figures(directory / "figures", log.columns(), setup.truth, disturbance_windows(scenario))
+        levels = [name.replace(",", "+") for name in str(log.attrs.get("hqp_levels", "")).split(";") if name]
+        write_figures(directory / "figures", log.columns(), setup.truth, disturbance_windows(scenario), levels)
     write_run_report(directory)
     return metrics

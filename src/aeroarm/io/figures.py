@@ -176,11 +176,37 @@ def _estimation_errors(path: Path, arrays: Mapping[str, np.ndarray], joints: lis
     fig.savefig(path)
 
 
+RESIDUAL_FLOOR = 1e-6
+"""The priority levels' residuals are drawn on a log scale from here (a level that met its targets sits on it)."""
+
+
+def _priority_levels(path: Path, arrays: Mapping[str, np.ndarray], levels: Sequence[str],
+                     windows: Sequence[Window]) -> None:
+    """``wbc-hqp``: each priority level's weighted residual norm (strictest first), log scale."""
+    t = arrays["time"]
+    residual = np.maximum(arrays["hqp_residual"], RESIDUAL_FLOOR)
+    fig, axes = new_figure(1, figsize=(8.0, 3.6))
+    ax = axes[0, 0]
+    shade(ax, windows, float(t[-1]))
+    for k in range(residual.shape[1]):
+        name = levels[k] if k < len(levels) else f"level {k}"
+        plot_series(ax, t, residual[:, k], f"C{k}", label=f"{k}: {name}", linewidth=0.8)
+    ax.set_yscale("log")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("weighted residual")
+    ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7, frameon=False)
+    fig.suptitle(f"Priority levels: what each missed of its targets (floor {RESIDUAL_FLOOR:g}: all met)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+
+
 def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotDescription,
-                  windows: Sequence[Window] = ()) -> list[Path]:
-    """Write the figure set into ``out_dir`` (plus the estimation errors when the run had sensing, and the
-    disturbances when the world applied any), the disturbance ``windows`` shaded. ``arrays`` may read each
-    column when looked up (:class:`aeroarm.io.log.Columns`): each figure uses only its own."""
+                  windows: Sequence[Window] = (), levels: Sequence[str] = ()) -> list[Path]:
+    """Write the figure set into ``out_dir`` (plus the estimation errors when the run had sensing, the
+    disturbances when the world applied any, and the priority levels' residuals, named ``levels``, for a
+    hierarchy), the disturbance ``windows`` shaded. ``arrays`` may read each column when looked up
+    (:class:`aeroarm.io.log.Columns`): each figure uses only its own."""
     out_dir.mkdir(parents=True, exist_ok=True)
     t = arrays["time"]
     airframe = robot.airframe
@@ -206,6 +232,9 @@ def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotD
         if "disturbance_force_base" in arrays:
             paths["disturbances"] = out_dir / "disturbances.png"
             _disturbances(paths["disturbances"], arrays, windows)
+        if "hqp_residual" in arrays:
+            paths["priority_levels"] = out_dir / "priority_levels.png"
+            _priority_levels(paths["priority_levels"], arrays, levels, windows)
         if "est_position" in arrays:
             paths["estimation_errors"] = out_dir / "estimation_errors.png"
             _estimation_errors(paths["estimation_errors"], arrays, joints)

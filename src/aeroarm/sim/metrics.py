@@ -143,6 +143,8 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
     if scenario.disturbances:
         metrics["disturbances"] = disturbance_metrics(scenario, a["time"], errors[0], errors[1],
                                                       finished=log.status == "ok")
+    if "hqp_residual" in a:
+        metrics["hqp"] = hierarchy_metrics(a, log.attrs["hqp_levels"])
     metrics["warnings"] = run_warnings(scenario, robot, metrics, a, errors)
     return metrics
 
@@ -194,6 +196,22 @@ def qp_metrics(a: Mapping[str, np.ndarray], solver: str) -> dict:
         "active_fraction": {key.removeprefix("active_"): float(np.mean(a[key] > 0))
                             for key in sorted(a) if key.startswith("active_")},
     }
+
+
+def hierarchy_metrics(a: Mapping[str, np.ndarray], levels: str) -> dict:
+    """Per priority level (``levels``: the log's ``hqp_levels`` attribute, levels by ';', tasks by ','): its
+    residual's mean and max (steps with the safe command, NaN, left out), its QP iterations and the share of
+    steps with a limit row active at its solution."""
+    residual, iterations, active = a["hqp_residual"], a["hqp_iterations"], a["hqp_active"]
+    names = [level.replace(",", "+") for level in str(levels).split(";")]
+    solved = ~np.isnan(residual).any(axis=1)
+    return {"levels": {name: {
+        "residual_mean": float(np.mean(residual[solved, k])) if solved.any() else None,
+        "residual_max": float(np.max(residual[solved, k])) if solved.any() else None,
+        "iterations_mean": float(np.mean(iterations[:, k])),
+        "iterations_max": int(np.max(iterations[:, k])),
+        "active_fraction": float(np.mean(active[:, k] > 0)),
+    } for k, name in enumerate(names)}}
 
 
 def time_at_limit(a: Mapping[str, np.ndarray], robot: RobotDescription, period: float) -> dict:

@@ -86,6 +86,27 @@ class QPMetrics(Record):
 
 
 @dataclass(frozen=True, eq=False)
+class LevelMetrics(Record):
+    """One priority level of ``wbc-hqp`` over the run (the ``hqp_*`` columns)."""
+
+    residual_mean: float | None
+    """Mean of the level's weighted residual norm (what its tasks' rows missed of their targets; 0: all met)."""
+    residual_max: float | None
+    iterations_mean: float
+    """The level's QP iterations per step (0 on a step whose unconstrained optimum met the limits)."""
+    iterations_max: int
+    active_fraction: float
+    """The share of control steps on which a limit row was active at the level's solution."""
+
+
+@dataclass(frozen=True, eq=False)
+class HierarchyMetrics(Record):
+    """``wbc-hqp``: each level, strictest first, named by its tasks (joined by +)."""
+
+    levels: dict[str, LevelMetrics]
+
+
+@dataclass(frozen=True, eq=False)
 class Extremes(Record):
     thrust_min_N: float | None
     thrust_max_N: float | None
@@ -162,6 +183,7 @@ class RunMetrics(Record):
     control_step_us: StepTimes | None
     estimation: EstimationMetrics | None = field(default=None, metadata=OMIT_NONE)
     disturbances: list[WindowMetrics] | None = field(default=None, metadata=OMIT_NONE)
+    hqp: HierarchyMetrics | None = field(default=None, metadata=OMIT_NONE)
     warnings: list[str] = field(default_factory=list)
 
     @classmethod
@@ -180,6 +202,8 @@ class RunMetrics(Record):
             "estimation": section(EstimationMetrics, data.get("estimation")),
             "disturbances": None if data.get("disturbances") is None else
             [WindowMetrics(**window) for window in data["disturbances"]],
+            "hqp": None if data.get("hqp") is None else
+            HierarchyMetrics({name: LevelMetrics(**level) for name, level in data["hqp"]["levels"].items()}),
         })
 
     @property
