@@ -143,6 +143,25 @@ def test_vector_horizontal_and_mixture_draws_follow_their_definitions(tmp_path: 
         assert list(scenario.uncertainty.com_offsets["link2"]) == run.parameters["uncertainty.com_offsets.link2"]
 
 
+def test_direction_draws_are_uniform_on_the_sphere_with_their_norm(tmp_path: Path) -> None:
+    """For a direction u uniform on the unit sphere E[u] = 0 and E[u u^T] = I/3 (each entry's sd over 1000
+    draws: about 0.018 for the mean, 0.0095 for the diagonal of the second moment)."""
+    spec, folder = load_campaign(_write(tmp_path, {**WORLD, "runs": 1000, "overrides": [
+        "duration_s=2", "disturbances=[{type: push, target: end_effector, force: [0, 0, 0], t_start: 1.0, "
+        "t_end: 1.3}]"], "parameters": {"disturbances.0.force": {"direction": {"norm": {"uniform": [2.0, 4.0]}}}}}))
+    runs = campaign_runs(spec)
+    force = np.array([r.parameters["disturbances.0.force"] for r in runs])
+    norm = np.linalg.norm(force, axis=1)
+    assert np.allclose(norm, [r.columns["disturbances.0.force.norm"] for r in runs])
+    assert norm.min() >= 2.0 and norm.max() <= 4.0 and abs(norm.mean() - 3.0) < 0.06  # sd 0.018
+    unit = force / norm[:, None]
+    assert np.abs(unit.mean(axis=0)).max() < 0.08
+    assert np.abs(unit.T @ unit / len(unit) - np.eye(3) / 3).max() < 0.05
+    assert [r.columns["disturbances.0.force_z"] for r in runs] == list(force[:, 2])
+    scenario = run_scenarios(spec, folder, runs[:1])[0]
+    assert list(scenario.disturbances[0].force) == runs[0].parameters["disturbances.0.force"]
+
+
 def test_paired_runs_meet_the_same_draws_at_every_grid_point(tmp_path: Path) -> None:
     spec, _ = load_campaign(_write(tmp_path, {**SPEC, "runs": 5, "paired": True}))
     runs = campaign_runs(spec)
@@ -163,3 +182,19 @@ def test_the_bundled_robustness_campaign_loads_by_name_and_every_run_is_a_valid_
         assert 0.0 <= np.hypot(*wind.mean[:2]) <= 6.0 and wind.turbulence is not None
         assert 0.0 < payload.mass <= 0.15 and 1 <= fault.rotor <= 4 and 0.75 <= fault.efficiency <= 1.0
         assert scenario.controller.profile == run.grid["controller.profile"]
+
+
+def test_the_bundled_bumps_campaign_has_every_controller_profile_pair_and_short_runs() -> None:
+    spec, folder = load_campaign("bumps")
+    runs = campaign_runs(spec)
+    assert len(runs) >= 100 and spec.paired
+    assert {(r.grid["controller.type"], r.grid["controller.profile"]) for r in runs} == {
+        (kind, profile) for kind in ("wbc-qp", "wbc-hqp") for profile in ("paper", "tuned")}
+    scenarios = run_scenarios(spec, folder, runs[:: len(runs) // 4])
+    for scenario in scenarios:
+        assert scenario.duration_s <= 25.0
+        pushes = [entry for entry in scenario.disturbances if entry.type == "push"]
+        assert len(pushes) == 3 and all(entry.target == "end_effector" for entry in pushes)
+        assert all(2.0 <= np.linalg.norm(entry.force) <= 4.0 and entry.t_end - entry.t_start == pytest.approx(0.3)
+                   for entry in pushes)
+        assert 0.005 <= scenario.actuators.motor_time_constant <= 0.035

@@ -20,6 +20,8 @@ RUNS = {
        for kind in ("wbc-qp", "wbc-hqp") for profile in ("paper", "tuned")},
     "s4/wbc-qp/paper": ("s4-limits", []),
     "s4/wbc-hqp/tuned": ("s4-limits", [HQP, "controller.profile=tuned"]),
+    **{f"s10/{kind}/{profile}": ("s10-saturation", [f"controller.type={kind}", f"controller.profile={profile}"])
+       for kind in ("wbc-qp", "wbc-hqp") for profile in ("paper", "tuned")},
     "s6/wbc-hqp": ("s6-rotor-fault", [HQP]),
     "s9/wbc-hqp": ("s9-hex-rotor-loss", [HQP]),
 }
@@ -50,8 +52,9 @@ def test_the_tuned_profile_survives_s4_within_its_limits_and_keeps_the_end_effec
     assert np.all(np.array(hqp["rmse_ee_base_m"]) <= np.array(paper["rmse_ee_base_m"])), \
         (hqp["rmse_ee_base_m"], paper["rmse_ee_base_m"])
     levels = hqp["hqp"]["levels"]
-    assert list(levels) == ["end_effector", "posture", "thrust_direction", "base_position", "yaw_vector+regularisation"]
-    assert levels["end_effector"]["residual_max"] < 1e-6  # the top level never gave way
+    assert list(levels) == ["thrust_direction", "end_effector", "posture", "base_position", "yaw_vector+regularisation"]
+    assert levels["thrust_direction"]["residual_max"] < 1e-6  # the top levels never gave way
+    assert levels["end_effector"]["residual_max"] < 1e-6
     assert levels["base_position"]["residual_max"] > 1.0  # the rotors saturated: the collective gave way
     assert any(level["iterations_max"] > 0 for level in levels.values())  # some level needed its QP
 
@@ -64,6 +67,20 @@ def test_the_levels_residuals_are_logged_per_step_and_match_the_summary(runs) ->
         assert f.attrs["hqp_levels"] == ";".join(name.replace("+", ",") for name in summary)
         assert residual.shape[1] == len(summary)
         assert np.allclose(residual.max(axis=0), [level["residual_max"] for level in summary.values()])
+
+
+@pytest.mark.parametrize("profile", ["paper", "tuned"])
+def test_at_saturation_the_hierarchy_gives_up_yaw_not_the_altitude_or_the_end_effector(runs, profile: str) -> None:
+    """s10-saturation asks more yaw torque than the rotors have during a climb: the weighted QP trades altitude
+    (and, tuned, the arm swung as a reaction wheel) for yaw; the hierarchy keeps both and lets yaw lag."""
+    metrics = runs[0]
+    hqp, qp = metrics[f"s10/wbc-hqp/{profile}"], metrics[f"s10/wbc-qp/{profile}"]
+    assert hqp["status"] == "ok", hqp["cause"]
+    assert sum(hqp["violations"].values()) == 0 and sum(hqp["clipped_steps"].values()) == 0
+    assert hqp["rmse_base_m"][2] < 0.2 * qp["rmse_base_m"][2], (hqp["rmse_base_m"], qp["rmse_base_m"])
+    assert np.all(np.array(hqp["rmse_ee_base_m"]) <= np.array(qp["rmse_ee_base_m"]))
+    assert hqp["mean_abs_yaw_error_rad"] > qp["mean_abs_yaw_error_rad"]
+    assert hqp["hqp"]["levels"]["yaw_vector+regularisation"]["iterations_max"] > 0  # the limits bound its level
 
 
 @pytest.mark.parametrize("key", ["s6/wbc-hqp", "s9/wbc-hqp"])

@@ -107,14 +107,13 @@ def profile_values(name: str) -> dict[str, Any]:
     return parse_yaml(text) or {}
 
 
-DEFAULT_PRIORITIES = (("end_effector",), ("posture",), ("thrust_direction",), ("base_position",),
+DEFAULT_PRIORITIES = (("thrust_direction",), ("end_effector",), ("posture",), ("base_position",),
                       ("yaw_vector", "regularisation", "rotor_redundancy"))
-"""``wbc-hqp``'s default order, strictest first (of the tasks the controller has): the end effector; the posture,
-which then decides the arm's redundancy so that no lower level swings the arm to push or turn the base; the thrust
-direction (roll and pitch: the base's way to move sideways and to stay up); the base position along the thrust
-axis (the collective thrust); last yaw, the one free degree of freedom of a multirotor, with the regulariser that
-damps it and the rotor redundancy. Each base level so owns one direction of the rotors' wrench
-(docs/controller.md#task-priorities)."""
+"""``wbc-hqp``'s default order, strictest first (of the tasks the controller has): the thrust direction (roll and
+pitch: the attitude that keeps the vehicle up and moves it sideways); the end effector; the posture, which then
+decides the arm's redundancy so that no lower level swings the arm to push or turn the base; the base position
+along the thrust axis (the collective thrust); last yaw, the one free degree of freedom of a multirotor, with the
+regulariser that damps it and the rotor redundancy (docs/controller.md#task-priorities)."""
 
 
 TaskName = Literal["thrust_direction", "end_effector", "base_position", "yaw_vector", "regularisation",

@@ -13,7 +13,8 @@ base scenario's. A campaign has at most ``MAX_RUNS`` runs (grid points x ``runs`
 Distributions: ``{uniform: [low, high]}``, ``{normal: {mean: m, std: s}}``, ``{log_uniform: [low, high]}``
 (low > 0), each with an optional ``size: K`` for a vector of K independent draws; ``{choice: [a, b, ...]}``,
 ``{bernoulli: p}`` (true with probability p); ``{horizontal: {speed: DIST, direction_deg: [low, high]}}`` (a
-horizontal vector, e.g. a mean wind from a random direction); ``{with_probability: {p: P, then: DIST,
+horizontal vector, e.g. a mean wind from a random direction); ``{direction: {norm: DIST}}`` (a vector in a
+direction uniform on the sphere, e.g. a push); ``{with_probability: {p: P, then: DIST,
 otherwise: VALUE}}`` (e.g. a rotor efficiency loss in a share of the runs).
 """
 
@@ -157,6 +158,28 @@ class Horizontal(_Drawn):
         return self.sample("", rng)[0]
 
 
+class DirectionParameters(BaseModel):
+    model_config = _STRICT
+    norm: Distribution
+    """The vector's length (N for a push)."""
+
+
+class Direction(_Drawn):
+    """A vector of length ``norm`` in a direction uniform on the sphere (world ENU: a normalised draw of three
+    independent standard normals); its columns are ``NAME.norm`` and ``NAME_x/_y/_z``."""
+
+    direction: DirectionParameters
+
+    def sample(self, name: str, rng: np.random.Generator) -> tuple[list[float], dict[str, Any]]:
+        norm = float(self.direction.norm.draw(rng))
+        axis = rng.standard_normal(3)
+        value = [float(v) for v in norm * axis / np.linalg.norm(axis)]
+        return value, {f"{name}.norm": norm, **value_columns(name, value)}
+
+    def draw(self, rng: np.random.Generator) -> list[float]:
+        return self.sample("", rng)[0]
+
+
 class MixtureParameters(BaseModel):
     model_config = _STRICT
     p: Real = Field(ge=0.0, le=1.0)
@@ -186,7 +209,7 @@ class WithProbability(_Drawn):
 
 DISTRIBUTIONS: dict[str, type[_Drawn]] = {"uniform": Uniform, "normal": Normal, "log_uniform": LogUniform,
                                           "choice": Choice, "bernoulli": Bernoulli, "horizontal": Horizontal,
-                                          "with_probability": WithProbability}
+                                          "direction": Direction, "with_probability": WithProbability}
 
 
 def _kind(value: Any) -> str | None:
@@ -205,7 +228,7 @@ Distribution = Annotated[
     Discriminator(_kind, custom_error_type="distribution",
                   custom_error_message=f"expected one key of {', '.join(DISTRIBUTIONS)}"),
 ]
-for _model in (HorizontalParameters, MixtureParameters, Horizontal, WithProbability):
+for _model in (HorizontalParameters, DirectionParameters, MixtureParameters, Horizontal, Direction, WithProbability):
     _model.model_rebuild()
 
 

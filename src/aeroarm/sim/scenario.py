@@ -26,7 +26,7 @@ from aeroarm.robot.loader import BUNDLED_ROBOTS
 from aeroarm.world.disturbances import Disturbance
 
 BUNDLED = ("s1-setpoint", "s2-tracking", "s3-sensing", "s4-limits", "s5-wind", "s6-rotor-fault", "s7-payload",
-           "s8-gnss-outage", "s9-hex-rotor-loss")
+           "s8-gnss-outage", "s9-hex-rotor-loss", "s10-saturation")
 
 
 
