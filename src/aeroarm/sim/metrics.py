@@ -162,7 +162,7 @@ def disturbance_metrics(scenario: Scenario, time: np.ndarray, base_error: np.nda
     result = []
     for k, entry in enumerate(scenario.disturbances):
         during = (time >= entry.t_start) & (time < entry.end)
-        origin = entry.t_start if entry.end >= scenario.duration_s else entry.t_end  # open-ended: from its start
+        origin = entry.t_start if entry.end >= scenario.duration_s else entry.end  # open-ended: from its start
         horizon = next((t for t in starts if t > origin), math.inf)
         after = (time >= origin) & (time < horizon)
         reaches = finished or (time.size and time[-1] >= min(horizon, scenario.duration_s))
@@ -174,7 +174,7 @@ def disturbance_metrics(scenario: Scenario, time: np.ndarray, base_error: np.nda
             elif outside[-1] + 1 < time.size and after[outside[-1] + 1]:
                 recovery = float(time[outside[-1] + 1] - origin)
         result.append({
-            "index": k, "type": entry.type, "t_start": entry.t_start, "t_end": entry.t_end,
+            "index": k, "type": entry.type, "t_start": entry.t_start, "t_end": entry.finite_end,
             "peak_base_error_m": float(base_error[during].max()) if during.any() else None,
             "peak_ee_error_m": float(ee_error[during].max()) if during.any() else None,
             "recovery_time_s": recovery,

@@ -1,4 +1,5 @@
-"""The time window every disturbance entry has: [t_start, t_end) in s, open-ended when ``t_end`` is null."""
+"""The time window every disturbance entry has: [t_start, t_end) in s, given by its end or by its length
+``duration_s`` (so that a campaign can draw the start of a fixed-length push), open-ended when neither is given."""
 
 from __future__ import annotations
 
@@ -10,22 +11,33 @@ from aeroarm.schema import Real
 
 
 class Window(BaseModel):
-    """Active for t_start <= t < t_end [s] (scenario time); ``t_end: null`` = until the end of the run."""
+    """Active for t_start <= t < t_end [s] (scenario time), t_end = t_start + ``duration_s`` when the length is
+    given instead; neither: until the end of the run."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     t_start: Real = Field(0.0, ge=0.0)
     t_end: Real | None = None
+    duration_s: Real | None = Field(None, gt=0.0)
 
     @model_validator(mode="after")
     def _ordered(self):
+        if self.t_end is not None and self.duration_s is not None:
+            raise ValueError("give t_end or duration_s, not both")
         if self.t_end is not None and not self.t_end > self.t_start:
             raise ValueError(f"t_end ({self.t_end} s) must be after t_start ({self.t_start} s)")
         return self
 
     @property
     def end(self) -> float:
-        """t_end [s], or +inf when open-ended."""
+        """The end [s], or +inf when open-ended."""
+        if self.duration_s is not None:
+            return float(self.t_start) + float(self.duration_s)
         return math.inf if self.t_end is None else float(self.t_end)
+
+    @property
+    def finite_end(self) -> float | None:
+        """The end [s], or None when open-ended."""
+        return None if math.isinf(self.end) else self.end
 
     def active(self, t: float) -> bool:
         return self.t_start <= t < self.end
