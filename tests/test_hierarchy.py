@@ -108,3 +108,22 @@ def test_infeasible_limits_are_a_failed_solve() -> None:
     limits = QPProblem(np.zeros((n, n)), np.zeros(n), np.zeros((0, n)), np.zeros(0), g, h)
     result = CascadeSolver().solve(limits, [Level(("a",), np.eye(n), np.zeros(n))])
     assert not result.solution.ok and result.solution.x is None
+
+
+@pytest.mark.parametrize("bounded", [False, True])
+def test_a_damped_level_does_not_buy_a_sliver_of_residual_with_a_huge_step(bounded) -> None:
+    """A level that sees x1 a thousand times less than x0 (a light wrist nearly in the end effector's null space):
+    exact, it drives x1 to 1000 for its target; damped by delta = 1e-3 (its largest eigenvalue is 1), each
+    direction of eigenvalue s^2 moves by s b / (s^2 + delta) (Tikhonov): x1 ~ 1, x0 = 1 / (1 + delta). With a
+    loose box the level's own optimum is taken, with a box that binds x0 the QP path gives the same damped x1."""
+    sigma, delta = 1e-3, 1e-3
+    jacobian, target = np.diag([1.0, sigma]), np.array([1.0, 1.0])
+    level = Level(("wrist",), jacobian.T @ jacobian, -jacobian.T @ target)
+    box = 0.5 if bounded else 1e4
+    limits = QPProblem(np.zeros((2, 2)), np.zeros(2), np.zeros((0, 2)), np.zeros(0),
+                       np.vstack([np.eye(2), -np.eye(2)]), np.array([box, 1e4, 1e4, 1e4]))
+    exact = CascadeSolver().solve(limits, [level]).solution.x
+    damped = CascadeSolver(damping=delta).solve(limits, [level]).solution.x
+    assert exact[1] == pytest.approx(1.0 / sigma, rel=1e-6)
+    assert damped[1] == pytest.approx(sigma / (sigma**2 + delta), rel=1e-6)
+    assert damped[0] == pytest.approx(box if bounded else 1.0 / (1.0 + delta), rel=1e-6)

@@ -169,6 +169,12 @@ class ControllerConfig(BaseModel):
     min_thrust_share: Real = Field(0.3, gt=0.0, lt=1.0)
     """The least collective thrust the commanded base acceleration may ask, as a share of the weight (the thrust
     direction stays defined: a bump never asks the base to fall at g)."""
+    joint_observer_gain: Real | None = Field(None, gt=0.0)
+    """K_O [1/s] of the momentum observer of the external joint torques (docs/controller.md#joint-torque-observer);
+    null: off (the paper's law)."""
+    level_damping: Real = Field(1e-3, ge=0.0, lt=1.0)
+    """``wbc-hqp``: each level is a damped least squares, this times its largest eigenvalue on the diagonal
+    (docs/controller.md#singularity-robust-levels); 0: the exact lexicographic solution."""
     priorities: Priorities | None = None
     """``wbc-hqp``: the task levels, strictest first, each a list of task names (weights inside a level keep their
     meaning); null: :data:`DEFAULT_PRIORITIES`. Every task the controller has must be in one level."""

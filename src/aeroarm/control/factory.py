@@ -21,6 +21,7 @@ from aeroarm.control.controller import ActuatorLimits, Controller
 from aeroarm.control.geometric import GeometricController
 from aeroarm.control.geometric_config import GeometricConfig
 from aeroarm.control.integral import IntegralAction
+from aeroarm.control.joint_observer import JointTorqueObserver
 from aeroarm.control.limits import JointPositionLimit, JointTorqueLimit, Limit, ThrustLimit, UnderactuationLimit
 from aeroarm.control.qp import make_solver
 from aeroarm.control.tasks import (
@@ -110,6 +111,9 @@ def make_controller(config: ControllerConfig | GeometricConfig, model: Controlle
         wbc_limits(config, description, dt), make_solver(config.solver), integral_action(config, actuators),
         actuators, dt, clip=config.type == "wbc-unconstrained",
         priorities=task_levels(config, [task.name for task in tasks]) if config.type == "wbc-hqp" else None,
+        observer=None if config.joint_observer_gain is None else
+        JointTorqueObserver(config.joint_observer_gain, dt, actuators.torque_max),
+        level_damping=config.level_damping,
     )
 
 

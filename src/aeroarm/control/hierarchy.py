@@ -95,10 +95,15 @@ def _eigh(matrix: Matrix) -> tuple[Vector, Matrix]:
 
 class CascadeSolver:
     """Solves a hierarchy level by level (see the module docstring); ``solver`` names the QP solver of each
-    level (``daqp``, one persistent workspace per level, or ``quadprog``)."""
+    level (``daqp``, one persistent workspace per level, or ``quadprog``). ``damping`` > 0 makes each level a
+    damped least squares (singularity-robust priorities): its projected Hessian gains ``damping`` times its
+    largest eigenvalue on the diagonal, so a direction the level's tasks barely see (a light wrist nearly in the
+    null space of the end effector) is not driven at thousands of rad/s^2 to buy a sliver of residual; the null
+    space passed down is the undamped one. 0: the exact lexicographic solution."""
 
-    def __init__(self, solver: str = "daqp") -> None:
+    def __init__(self, solver: str = "daqp", damping: float = 0.0) -> None:
         self.name = f"{solver} cascade"
+        self.damping = damping
         self._solver_name = solver
         self._epsilon = REGULARISATION[solver]
         self._solvers: list = []
@@ -125,12 +130,13 @@ class CascadeSolver:
             gradient = basis.T @ (level.hessian @ x + level.gradient)
             values, vectors = _eigh(projected)
             null = values <= NULL_TOLERANCE * max(1.0, float(values[-1]))
-            z = (vectors / np.where(null, -np.inf, -values)) @ (vectors.T @ gradient)  # its own optimum there
+            damping = self.damping * max(1.0, float(values[-1]))
+            z = (vectors / np.where(null, -np.inf, -(values + damping))) @ (vectors.T @ gradient)  # its own optimum there
             step = moves @ z
             if (step[n:] <= slack).all():  # it meets the limits: no QP to solve
                 counts.append((0, int(np.count_nonzero(slack - step[n:] <= tolerance))))
             else:
-                problem = QPProblem(projected + self._epsilon * max(1.0, float(values[-1])) * np.eye(z.size),
+                problem = QPProblem(projected + (self._epsilon * max(1.0, float(values[-1])) + damping) * np.eye(z.size),
                                     gradient, np.zeros((0, z.size)), np.zeros(0), rows, slack)
                 solution = self._solvers[k].solve(problem)
                 if not solution.ok:

@@ -20,6 +20,7 @@ import numpy as np
 from aeroarm.control.controller import ActuatorLimits, CLIPPED_COLUMNS, Command, Conditions
 from aeroarm.control.hierarchy import CascadeSolver, Level, LevelResult
 from aeroarm.control.integral import IntegralAction
+from aeroarm.control.joint_observer import JointTorqueObserver
 from aeroarm.control.limits.limit import Limit
 from aeroarm.control.limits.wrench import AffineForce
 from aeroarm.control.qp import QPProblem, QPSolution, QPSolver, summed
@@ -50,7 +51,8 @@ class WholeBodyController:
 
     def __init__(self, name: str, model: ControllerModel, tasks: Sequence[Task], limits: Sequence[Limit],
                  solver: QPSolver, integral: IntegralAction | None, actuators: ActuatorLimits, dt: float,
-                 clip: bool = False, priorities: Sequence[Sequence[str]] | None = None) -> None:
+                 clip: bool = False, priorities: Sequence[Sequence[str]] | None = None,
+                 observer: JointTorqueObserver | None = None, level_damping: float = 0.0) -> None:
         self.name = name
         self.model = model
         self.nominal_model = model
@@ -62,9 +64,10 @@ class WholeBodyController:
         self.actuators = actuators
         self.dt = dt
         self.clip = clip
+        self.observer = observer
         self.priorities = None if priorities is None else tuple(tuple(level) for level in priorities)
         """The task levels of a strict hierarchy (``wbc-hqp``), strictest first; None: one weighted objective."""
-        self.cascade = None if priorities is None else CascadeSolver(solver.name)
+        self.cascade = None if priorities is None else CascadeSolver(solver.name, level_damping)
         names = [task.name for task in self.tasks]
         self._level_tasks = () if priorities is None else \
             tuple(tuple(names.index(name) for name in level) for level in self.priorities)
@@ -95,6 +98,8 @@ class WholeBodyController:
             **{f"active_{name}": f"rows of the {name} limit active at the solution" for name in self._inequalities},
             **{f"task_error_{task.name}": f"the {task.name} task's error, reference - actual (its frame and units)"
                for task in self.tasks},
+            **({} if self.observer is None else {
+                "external_joint_torque": "the joint-torque observer's estimate of the external joint torques [N m]"}),
             **({} if self.priorities is None else {
                 "hqp_residual": "each priority level's weighted residual norm at the solution (levels: the "
                                 "hqp_levels attribute)",
@@ -106,6 +111,8 @@ class WholeBodyController:
     def reset(self, state: RobotState) -> None:
         if self.integral is not None:
             self.integral.reset(state.nu)
+        if self.observer is not None:
+            self.observer.reset()
 
     def inform(self, conditions: Conditions) -> None:
         """Allocate with the known rotor efficiencies; model the known payload."""
@@ -122,6 +129,9 @@ class WholeBodyController:
         if self.integral is not None:
             s, integral_force = self.integral.force(state.nu, terms.mass, terms.coriolis)
             bias = bias + integral_force
+        if self.observer is not None:
+            bias = bias.copy()
+            bias[JOINTS] -= self.observer.update(state.nu, terms)
         inputs = StepInputs(state, terms, AffineForce(terms.mass, bias, state.rotation), ref, self.actuators,
                             integral_force)
         tasks = tuple(task.objective(inputs) for task in self.tasks)
@@ -164,6 +174,8 @@ class WholeBodyController:
                 self.integral.reset(state.nu)
         if self.integral is not None:
             self.integral.integrate(nu_dot_r, self.dt)
+        if self.observer is not None:
+            self.observer.record(state.nu, terms, command.joint_torques)
         blocks = problem.ineq_blocks
         diagnostics = {
             **command.diagnostics,
@@ -178,6 +190,7 @@ class WholeBodyController:
             **{f"active_{name}": int(np.count_nonzero(active[blocks[name]])) if name in blocks else 0
                for name in self._inequalities},
             **{f"task_error_{term.name}": term.error for term in built.tasks if term.error is not None},
+            **({} if self.observer is None else {"external_joint_torque": self.observer.estimate.copy()}),
             **({} if self.priorities is None else _level_diagnostics(levels, len(self.priorities))),
         }
         return Command(command.thrusts, command.joint_torques, command.generalised_force, diagnostics)

@@ -141,6 +141,9 @@ MAX_PHYSICS_STEPS_PER_TICK = 100
 """Physics steps per loop tick are bounded: beyond this a step is far below anything the plant resolves."""
 BARRIER_GAIN_TIMES_PERIOD = 0.1
 """The exponential joint-limit barrier holds its limits for gain * control period up to this."""
+OBSERVER_GAIN_TIMES_PERIOD = 0.5
+"""The joint-torque observer's discrete loop is stable for gain * control period < 1; half of it keeps it well damped
+(measured on the bumps campaign: 0.5 best, 1.0 unstable)."""
 
 
 class Rates(BaseModel):
@@ -320,6 +323,12 @@ def _check_schedule(scenario: Scenario, blame: Callable[[str, str], InputError])
                     f"controller.joint_limits.barrier_gain ({gain} 1/s) times the control period must be at most "
                     f"{BARRIER_GAIN_TIMES_PERIOD} (the barrier is exact only in continuous time): at most "
                     f"{BARRIER_GAIN_TIMES_PERIOD / scenario.control_period:g} 1/s here")
+    gain = scenario.controller.joint_observer_gain if isinstance(scenario.controller, ControllerConfig) else None
+    if gain is not None and gain * scenario.control_period > OBSERVER_GAIN_TIMES_PERIOD:
+        raise blame("controller.joint_observer_gain",
+                    f"controller.joint_observer_gain ({gain} 1/s) times the control period must be at most "
+                    f"{OBSERVER_GAIN_TIMES_PERIOD} (the observer's discrete loop): at most "
+                    f"{OBSERVER_GAIN_TIMES_PERIOD / scenario.control_period:g} 1/s here")
 
 
 def scenario_yaml(scenario: Scenario) -> str:
@@ -332,4 +341,4 @@ def initial_joints(scenario: Scenario, home: np.ndarray) -> np.ndarray:
 
 def disturbance_windows(scenario: Scenario) -> list[tuple[str, float, float | None]]:
     """(label, t_start, t_end) [s] of each disturbance entry, for figures (t_end None: open-ended)."""
-    return [(f"{k}: {entry.type}", float(entry.t_start), entry.t_end) for k, entry in enumerate(scenario.disturbances)]
+    return [(f"{k}: {entry.type}", float(entry.t_start), entry.finite_end) for k, entry in enumerate(scenario.disturbances)]
