@@ -194,7 +194,8 @@ def test_the_bundled_bumps_campaign_has_every_controller_profile_pair_and_short_
     for scenario in scenarios:
         assert scenario.duration_s <= 25.0
         pushes = [entry for entry in scenario.disturbances if entry.type == "push"]
-        assert len(pushes) == 3 and all(entry.target == "end_effector" for entry in pushes)
-        assert all(2.0 <= np.linalg.norm(entry.force) <= 4.0 and entry.t_end - entry.t_start == pytest.approx(0.3)
-                   for entry in pushes)
+        assert len(pushes) == 1 and all(entry.target == "end_effector" for entry in pushes)
+        assert all(2.0 <= np.linalg.norm(entry.force) <= 4.0 and entry.end - entry.t_start == pytest.approx(0.3)
+                   and 2.0 <= entry.t_start <= 18.0 for entry in pushes)
         assert 0.005 <= scenario.actuators.motor_time_constant <= 0.035
+        assert scenario.controller.joint_observer_gain == 100.0

@@ -20,6 +20,7 @@ RUNS = {
        for kind in ("wbc-qp", "wbc-hqp") for profile in ("paper", "tuned")},
     "s4/wbc-qp/paper": ("s4-limits", []),
     "s4/wbc-hqp/tuned": ("s4-limits", [HQP, "controller.profile=tuned"]),
+    "s4/wbc-hqp-exact/tuned": ("s4-limits", [HQP, "controller.profile=tuned", "controller.level_damping=0"]),
     **{f"s10/{kind}/{profile}": ("s10-saturation", [f"controller.type={kind}", f"controller.profile={profile}"])
        for kind in ("wbc-qp", "wbc-hqp") for profile in ("paper", "tuned")},
     "s6/wbc-hqp": ("s6-rotor-fault", [HQP]),
@@ -53,10 +54,20 @@ def test_the_tuned_profile_survives_s4_within_its_limits_and_keeps_the_end_effec
         (hqp["rmse_ee_base_m"], paper["rmse_ee_base_m"])
     levels = hqp["hqp"]["levels"]
     assert list(levels) == ["thrust_direction", "end_effector", "posture", "base_position", "yaw_vector+regularisation"]
-    assert levels["thrust_direction"]["residual_max"] < 1e-6  # the top levels never gave way
-    assert levels["end_effector"]["residual_max"] < 1e-6
     assert levels["base_position"]["residual_max"] > 1.0  # the rotors saturated: the collective gave way
+    # damped levels give up a little of each target; the top two gave way by at most 2 % of what the collective did
+    for top in ("thrust_direction", "end_effector"):
+        assert levels[top]["residual_max"] < 0.02 * levels["base_position"]["residual_max"], (top, levels[top])
     assert any(level["iterations_max"] > 0 for level in levels.values())  # some level needed its QP
+
+
+def test_the_exact_hierarchy_never_gives_way_at_the_top_on_s4(runs) -> None:
+    """controller.level_damping = 0: the strict lexicographic solution, the top levels met exactly all along."""
+    exact = runs[0]["s4/wbc-hqp-exact/tuned"]
+    assert exact["status"] == "ok", exact["cause"]
+    levels = exact["hqp"]["levels"]
+    assert levels["thrust_direction"]["residual_max"] < 1e-6 and levels["end_effector"]["residual_max"] < 1e-6
+    assert levels["base_position"]["residual_max"] > 1.0
 
 
 def test_the_levels_residuals_are_logged_per_step_and_match_the_summary(runs) -> None:
