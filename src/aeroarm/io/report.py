@@ -15,6 +15,8 @@ import re
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from aeroarm.sim.records import RunMetrics
 
 REPORT = "report.html"
@@ -125,6 +127,19 @@ def read_metrics(path: Path) -> RunMetrics:
     return RunMetrics.from_json(json.loads(path.read_text()))
 
 
+def _surfaces(config: str) -> str:
+    """A table of the run's surfaces (its ``config.yaml``), or nothing without any."""
+    surfaces = (yaml.safe_load(config) or {}).get("surfaces") or []
+    if not surfaces:
+        return ""
+    fields = ("type", "position", "rpy", "size", "friction", "solref")
+    head = "".join(f"<th>{name}</th>" for name in ("", *fields))
+    rows = "".join(f"<tr><td>surfaces.{k}</td>" + "".join(f"<td>{html.escape(str(surface.get(name)))}</td>"
+                                                          for name in fields) + "</tr>"
+                   for k, surface in enumerate(surfaces))
+    return f"<h2>Surfaces</h2><table><tr>{head}</tr>{rows}</table>"
+
+
 def write_run_report(folder: Path) -> Path:
     """``folder/report.html`` of a run folder (its metrics.json, config.yaml, figures/ and video.mp4 if there)."""
     metrics = read_metrics(folder / "metrics.json")
@@ -138,16 +153,17 @@ def write_run_report(folder: Path) -> Path:
     table = "<table>" + "".join(f"<tr><th>{html.escape(label)}</th><td>{_number(value)}</td></tr>"
                                 for label, value in rows) + "</table>"
     warnings, scenario, controller = metrics.warnings, metrics.scenario, metrics.controller.name
+    config = (folder / "config.yaml").read_text()
     body = [f"<h1>{html.escape(scenario)}: {html.escape(controller)}</h1>",
             f'<p>Status <strong class="status-{"ok" if status == "ok" else "bad"}">{html.escape(status)}</strong>'
             f"{cause}; seed {metrics.seed}.</p>",
             "<h2>Metrics</h2>", table,
             "<h2>Warnings</h2>" + ('<ul class="warnings">' + "".join(f"<li>{html.escape(w)}</li>" for w in warnings)
                                    + "</ul>" if warnings else "<p>None.</p>"),
-            _video(folder), _figures(folder),
+            _surfaces(config), _video(folder), _figures(folder),
             "<h2>Files</h2><ul>" + "".join(f'<li><a href="{name}">{name}</a>: {what}</li>' for name, what in FILES
                                             if (folder / name).is_file()) + "</ul>",
-            f"<details><summary>Configuration</summary><pre>{html.escape((folder / 'config.yaml').read_text())}</pre>"
+            f"<details><summary>Configuration</summary><pre>{html.escape(config)}</pre>"
             "</details>"]
     path = folder / REPORT
     path.write_text(_page(f"aeroarm run {scenario}", "\n".join(b for b in body if b)))

@@ -3,8 +3,11 @@
 Free joint at the base link frame (the quadrotor CoM). MuJoCo's free-joint velocity is
 [pdot_B (world); omega_B (body)], the paper's nu, so no conversion is needed. One thrust actuator per rotor
 (force along the rotor's z axis plus its reaction torque -s_i c F_i about z, optional first-order lag), one
-torque motor per joint limited to the URDF effort, joint range stops and plant-only viscous damping. Contacts
-are disabled (free flight). Step 1 ms with RK4 (justified by tests/test_plant.py).
+torque motor per joint limited to the URDF effort, joint range stops and plant-only viscous damping. Without
+surfaces contacts are disabled (free flight); with them the robot gets its collision shapes (a tool-tip sphere,
+the base box, the rotor discs, link capsules: ``airframe.collision``) that touch the surfaces and nothing else, and
+the first contact of a shape other than the tool with a surface is recorded (:meth:`MujocoPlant.strike`). Step
+1 ms with RK4 (justified by tests/test_plant.py).
 
 MuJoCo's own handling of an unstable state (print a warning, append it to ``MUJOCO_LOG.TXT`` in the current
 folder, reset the state and go on) is switched off: its auto-reset is disabled, its warning printer silenced for the duration of a run
@@ -15,17 +18,25 @@ can stop the run.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from aeroarm.conventions import GRAVITY, Matrix, Vector, matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from aeroarm.conventions import (
+    GRAVITY,
+    Matrix,
+    Vector,
+    matrix_to_quat_wxyz,
+    quat_wxyz_to_matrix,
+    rpy_to_matrix,
+)
 from aeroarm.errors import InputError
 from aeroarm.robot.description import RobotDescription
 from aeroarm.state import RobotState
+from aeroarm.world.surfaces import Surface
 
 INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -34,6 +45,10 @@ INTEGRATORS = {
 }
 EE_SITE = "end_effector"
 PAYLOAD_BODY = "payload"
+TOOL_GEOM = "tool"
+SURFACE_PREFIX = "surface:"
+CONTACT_BIT = 1
+"""A robot shape has it as contype, a surface as conaffinity: robot shapes touch surfaces, never each other."""
 
 
 @dataclass(frozen=True)
@@ -52,9 +67,11 @@ def _fullinertia(tensor: Matrix) -> list[float]:
     return [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]]
 
 
-def build_spec(description: RobotDescription, timestep: float, integrator: str, payload: bool = False) -> mujoco.MjSpec:
+def build_spec(description: RobotDescription, timestep: float, integrator: str, payload: bool = False,
+               surfaces: Sequence[Surface] = ()) -> mujoco.MjSpec:
     """An MjSpec of the robot (radians, explicit inertias, no contacts); ``payload`` adds a massless body
-    welded to the end-effector link (:data:`PAYLOAD_BODY`) whose mass a grasp sets during the run."""
+    welded to the end-effector link (:data:`PAYLOAD_BODY`) whose mass a grasp sets during the run; ``surfaces``
+    adds them to the world and the robot's collision shapes (massless), and turns contacts on."""
     spec = mujoco.MjSpec()
     spec.modelname = description.name
     spec.compiler.degree = False
@@ -100,6 +117,11 @@ def build_spec(description: RobotDescription, timestep: float, integrator: str, 
             damping=float(description.airframe.joint_damping[index]),
         )
     bodies[description.end_effector].add_site(name=EE_SITE)
+    if surfaces:
+        spec.option.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        _add_collision_shapes(description, bodies)
+        for k, surface in enumerate(surfaces):
+            _add_surface(spec.worldbody, k, surface)
     if payload:
         held = bodies[description.end_effector].add_body(name=PAYLOAD_BODY)
         held.mass, held.inertia, held.explicitinertial = 0.0, [0.0, 0.0, 0.0], True
@@ -129,6 +151,51 @@ def build_spec(description: RobotDescription, timestep: float, integrator: str, 
             ctrlrange=[-joint.effort, joint.effort],
         )
     return spec
+
+
+def _shape(body: mujoco.MjsBody, name: str, kind: mujoco.mjtGeom, size: Sequence[float], **placement) -> None:
+    """A massless robot collision shape: touches surfaces only, no friction of its own (the surface's applies)."""
+    body.add_geom(name=name, type=kind, size=list(size), contype=CONTACT_BIT, conaffinity=0, condim=3,
+                  friction=[0.0, 0.0, 0.0], mass=0.0, group=3, rgba=[0.8, 0.8, 0.8, 0.3], **placement)
+
+
+def _add_collision_shapes(description: RobotDescription, bodies: dict[str, mujoco.MjsBody]) -> None:
+    """The tool-tip sphere at the end-effector point, the base box, a disc per rotor and a capsule along each arm
+    link from its joint to the next (``airframe.collision``); the link that carries the end effector ends its
+    capsule ``link_radius + 2 tool_radius`` short of the tip, so that a tool pressed straight on a surface touches it
+    alone."""
+    shapes = description.airframe.collision
+    base = bodies[description.base_link]
+    _shape(base, "base", mujoco.mjtGeom.mjGEOM_BOX, shapes.base_half_size)
+    for i, rotor in enumerate(description.airframe.rotors):
+        _shape(base, f"rotor{i + 1}", mujoco.mjtGeom.mjGEOM_CYLINDER, [shapes.rotor_radius, 0.005],
+               pos=list(rotor.position))
+    for joint in description.joints:
+        end = np.asarray(joint.origin_xyz, dtype=float)
+        if joint.child == description.end_effector:  # the last link stops short of the tip: the tool touches first
+            end = end * max(0.0, 1.0 - (shapes.link_radius + 2.0 * shapes.tool_radius) / max(np.linalg.norm(end), 1e-9))
+        if joint.parent != description.base_link and np.linalg.norm(end) > 1e-6:
+            _shape(bodies[joint.parent], f"link:{joint.parent}", mujoco.mjtGeom.mjGEOM_CAPSULE, [shapes.link_radius],
+                   fromto=[0.0, 0.0, 0.0, *end])
+    _shape(bodies[description.end_effector], TOOL_GEOM, mujoco.mjtGeom.mjGEOM_SPHERE, [shapes.tool_radius])
+
+
+def _label(shape: str) -> str:
+    """A collision shape's name as a status says it: "rotor 2", "arm link link3", "the base"."""
+    if shape.startswith("rotor"):
+        return f"rotor {shape.removeprefix('rotor')}"
+    if shape.startswith("link:"):
+        return f"arm link {shape.removeprefix('link:')}"
+    return f"the {shape}"
+
+
+def _add_surface(world: mujoco.MjsBody, k: int, surface: Surface) -> None:
+    """Surface ``k`` as a static geom of the world body."""
+    kind = mujoco.mjtGeom.mjGEOM_PLANE if surface.type == "plane" else mujoco.mjtGeom.mjGEOM_BOX
+    world.add_geom(name=f"{SURFACE_PREFIX}{k}", type=kind, size=list(surface.size), pos=list(surface.position),
+                   quat=list(matrix_to_quat_wxyz(rpy_to_matrix(surface.rpy))), contype=0, conaffinity=CONTACT_BIT,
+                   condim=3, friction=[surface.friction, 0.005, 0.0001], solref=list(surface.solref),
+                   solimp=list(surface.solimp), rgba=[0.55, 0.6, 0.65, 1.0])
 
 
 def _compile(spec: mujoco.MjSpec, description: RobotDescription) -> mujoco.MjModel:
@@ -168,9 +235,9 @@ class MujocoPlant:
     """Steps the true robot: rotor thrusts [N] + joint torques [N m] in, :class:`PlantState` out."""
 
     def __init__(self, description: RobotDescription, timestep: float = 1e-3, integrator: str = "rk4",
-                 payload: bool = False) -> None:
+                 payload: bool = False, surfaces: Sequence[Surface] = ()) -> None:
         self.description = description
-        self.spec = build_spec(description, timestep, integrator, payload)
+        self.spec = build_spec(description, timestep, integrator, payload, surfaces)
         self.model = _compile(self.spec, description)
         order = tuple(self.model.joint(i).name for i in range(1, self.model.njnt))
         if order != description.joint_names:  # q must mean the same joints here and in the controller's model
@@ -182,11 +249,17 @@ class MujocoPlant:
         self._ee_site = self.model.site(EE_SITE).id
         self._body_ids = {self.model.body(i).name: i for i in range(self.model.nbody)}
         self._payload_body = self._body_ids[PAYLOAD_BODY] if payload else None
+        geoms = [self.model.geom(i).name for i in range(self.model.ngeom)]
+        self._surface_geoms = {i: int(name.removeprefix(SURFACE_PREFIX)) for i, name in enumerate(geoms)
+                               if name.startswith(SURFACE_PREFIX)}
+        self._geom_names = geoms
+        self._strike: str | None = None
 
     def reset(self, state: RobotState, thrusts: Vector | None = None, joint_torques: Vector | None = None) -> PlantState:
         """Set the state and time 0. ``thrusts`` [N] / ``joint_torques`` [N m], if given, are the command held
         before t = 0 (the rotor-lag states start at those thrusts); otherwise zero."""
         mujoco.mj_resetData(self.model, self.data)
+        self._strike = None
         self.set_state(state)
         if thrusts is not None:
             self.data.ctrl[: self.n_rotors] = thrusts
@@ -213,7 +286,26 @@ class MujocoPlant:
             if before_step is not None:
                 before_step(self)
             mujoco.mj_step(self.model, self.data)
+            if self.data.ncon and self._strike is None:
+                self._strike = self._first_strike()
         return self.observe()
+
+    def _first_strike(self) -> str | None:
+        """"t = T s: SHAPE struck surface K" for the first contact of a robot shape other than the tool with a
+        surface at this step, or None."""
+        for contact in self.data.contact[: self.data.ncon]:
+            pair = (int(contact.geom1), int(contact.geom2))
+            surface = next((g for g in pair if g in self._surface_geoms), None)
+            shape = next((g for g in pair if g not in self._surface_geoms), None)
+            if surface is not None and shape is not None and self._geom_names[shape] != TOOL_GEOM:
+                return f"t = {self.data.time:.3f} s: {_label(self._geom_names[shape])} struck surfaces.{self._surface_geoms[surface]}"
+        return None
+
+    @property
+    def strike(self) -> str | None:
+        """The first contact since the last reset of a robot shape other than the tool with a surface (a rotor
+        strike, the base or an arm link), with its time; None if there was none."""
+        return self._strike
 
     def set_rotor_efficiencies(self, efficiencies: Vector) -> None:
         """Rotor i delivers ``efficiencies[i]`` times its command (thrust and reaction torque): the actuator gain."""

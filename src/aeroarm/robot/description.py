@@ -88,6 +88,23 @@ class Drag(_Constant):
 
 
 @dataclass(frozen=True)
+class Collision(_Constant):
+    """The robot's contact shapes, used only when a scenario has surfaces (docs/robot.md#collision-geometry): the tool
+    tip, a sphere of ``tool_radius`` [m] at the end-effector point; the base, a box of half-sizes
+    ``base_half_size`` [m] (base frame); each rotor, a disc of ``rotor_radius`` [m] at its position; each arm link, a
+    capsule of ``link_radius`` [m] from its joint to the next."""
+
+    tool_radius: float = 0.01
+    base_half_size: Vector = field(default_factory=lambda: np.array([0.06, 0.06, 0.03]))
+    rotor_radius: float = 0.127
+    link_radius: float = 0.015
+
+
+DEFAULT_COLLISION = Collision()
+"""The shapes of an airframe file without a ``collision`` section (a 10" propeller, a small tool tip)."""
+
+
+@dataclass(frozen=True)
 class Airframe(_Constant):
     """Rotor geometry and actuator data, plus plant-only effects (docs/robot.md, "Rotors and allocation" and
     "Plant-only effects")."""
@@ -100,6 +117,7 @@ class Airframe(_Constant):
     joint_damping: Vector
     home_posture: Vector
     drag: Drag = field(default_factory=Drag)
+    collision: Collision = field(default_factory=Collision)
 
 
 @dataclass(frozen=True)

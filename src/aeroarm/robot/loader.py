@@ -20,7 +20,9 @@ from aeroarm.robot.allocation import Allocation
 from aeroarm.robot.description import (
     DEFAULT_AIR_DENSITY,
     DEFAULT_BASE_AREA_COEFFICIENTS,
+    DEFAULT_COLLISION,
     Airframe,
+    Collision,
     Drag,
     RobotDescription,
     Rotor,
@@ -60,6 +62,27 @@ class DragSpec(BaseModel):
         return value
 
 
+class CollisionSpec(BaseModel):
+    """The robot's contact shapes (docs/robot.md#collision-geometry); used only when a scenario has surfaces."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    tool_radius: Real = Field(default=DEFAULT_COLLISION.tool_radius, gt=0.0, le=0.1,
+                              description="tool-tip sphere at the end effector [m]")
+    base_half_size: tuple[Real, Real, Real] = Field(default=tuple(DEFAULT_COLLISION.base_half_size.tolist()),
+                                                    description="base box half-sizes, base frame [m]")
+    rotor_radius: Real = Field(default=DEFAULT_COLLISION.rotor_radius, gt=0.0, le=1.0,
+                               description="propeller disc radius [m]")
+    link_radius: Real = Field(default=DEFAULT_COLLISION.link_radius, gt=0.0, le=0.2,
+                              description="arm link capsule radius [m]")
+
+    @field_validator("base_half_size")
+    @classmethod
+    def _positive(cls, value: tuple[float, float, float]) -> tuple[float, float, float]:
+        if any(v <= 0.0 for v in value):
+            raise ValueError("half-sizes must be positive")
+        return value
+
+
 class AirframeSpec(BaseModel):
     """Schema of the airframe YAML (unknown keys are rejected)."""
 
@@ -74,6 +97,7 @@ class AirframeSpec(BaseModel):
     joint_damping: Real | dict[str, Real] = 0.0
     home_posture: list[Real] | None = None
     drag: DragSpec = Field(default_factory=DragSpec)
+    collision: CollisionSpec = Field(default_factory=CollisionSpec)
 
     @field_validator("thrust_range")
     @classmethod
@@ -154,6 +178,12 @@ def load_robot(robot: str | Path | None = None) -> RobotDescription:
             air_density=spec.drag.air_density,
             base_area_coefficients=np.asarray(spec.drag.base_area_coefficients, dtype=float),
             link_area_coefficients=dict(spec.drag.link_area_coefficients),
+        ),
+        collision=Collision(
+            tool_radius=spec.collision.tool_radius,
+            base_half_size=np.asarray(spec.collision.base_half_size, dtype=float),
+            rotor_radius=spec.collision.rotor_radius,
+            link_radius=spec.collision.link_radius,
         ),
     )
     try:

@@ -6,7 +6,8 @@ when a path is given). The run stops with its time and cause when it
 
 - diverges: MuJoCo reports an unstable state, the state or a command is not finite, the base tilts beyond
   80 deg, |p_B| exceeds 100 m, a rate exceeds 1e3, or the base moves in a way its velocity cannot explain;
-- fails: the controller or the estimator cannot produce a command, or (judged when it ends) the run broke a
+- fails: the controller or the estimator cannot produce a command, a robot shape other than the tool struck a
+  surface (a rotor strike), or (judged when it ends) the run broke a
   limit: a commanded rotor thrust or joint torque, or a measured joint angle, beyond its range;
 - loses tracking (``lost``): the base or end-effector error stays above the ``health`` thresholds.
 """
@@ -168,7 +169,7 @@ def true_robot(scenario: Scenario) -> TrueRobot:
         raise InputError(f"{where} = {lag} s is shorter than the physics step ({step} s), which cannot resolve it; "
                          "use null for ideal rotors")
     truth = dataclasses.replace(truth, airframe=airframe)
-    MujocoPlant(truth, timestep=step, integrator=scenario.integrator)  # MuJoCo accepts the robot
+    MujocoPlant(truth, timestep=step, integrator=scenario.integrator, surfaces=scenario.surfaces)  # MuJoCo accepts it
     arm = ControllerModel(truth)  # the true robot's model: pre-flight checks and the hover command
     return TrueRobot(truth, arm, arm.arm_kinematics(truth.airframe.home_posture, np.zeros(truth.n_joints))[0])
 
@@ -222,7 +223,7 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     setup = build(scenario) if setup is None else setup
     world = world_of(scenario, setup, effects)
     plant = MujocoPlant(setup.truth, timestep=1.0 / scenario.rates.physics_hz, integrator=scenario.integrator,
-                        payload="payload" in world.plant_features)
+                        payload="payload" in world.plant_features, surfaces=scenario.surfaces)
     kind = scenario.controller.type if controller is None else "custom"
     if controller is None:
         controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)
@@ -329,6 +330,9 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
         cause = divergence(plant, previous, truth)
         if cause is not None:
             log.status, log.cause = RunStatus.DIVERGED, f"t = {truth.time:.3f} s: {cause}"
+            return
+        if plant.strike is not None:
+            log.status, log.cause = RunStatus.FAILED, plant.strike
             return
         if progress is not None:
             progress(truth.time)

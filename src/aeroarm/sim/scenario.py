@@ -14,16 +14,17 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from aeroarm.control.config import ControllerConfig
 from aeroarm.control.spec import ControllerSpec
 from aeroarm.errors import InputError, validation_field, validation_message
-from aeroarm.schema import Count, Flag, PlainName, Real, Vec3
-from aeroarm.tree import deep_merge, parse_yaml, set_dotted
 from aeroarm.estimation import check_gain_stability
-from aeroarm.sensors.config import check_rates, is_integer_ratio
-from aeroarm.sim.health import HealthConfig
-from aeroarm.sim.sensing import SensingConfig
 from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
 from aeroarm.robot.loader import BUNDLED_ROBOTS
+from aeroarm.schema import Count, Flag, PlainName, Real, Vec3
+from aeroarm.sensors.config import check_rates, is_integer_ratio
+from aeroarm.sim.health import HealthConfig
+from aeroarm.sim.sensing import SensingConfig
+from aeroarm.tree import deep_merge, parse_yaml, set_dotted
 from aeroarm.world.disturbances import Disturbance
+from aeroarm.world.surfaces import Surface
 
 BUNDLED = ("s1-setpoint", "s2-tracking", "s3-sensing", "s4-limits", "s5-wind", "s6-rotor-fault", "s7-payload",
            "s8-gnss-outage", "s9-hex-rotor-loss", "s10-saturation")
@@ -182,6 +183,8 @@ class Scenario(BaseModel):
     health: HealthConfig = HealthConfig()
     disturbances: list[Disturbance] = []
     """Wind, rotor faults, payloads, pushes and sensor faults, each with its window (:mod:`aeroarm.world`)."""
+    surfaces: list[Surface] = Field([], max_length=100)
+    """Planes and boxes the tool may touch (:mod:`aeroarm.world.surfaces`); none: free flight, contacts off."""
 
     @property
     def control_period(self) -> float:
@@ -323,6 +326,11 @@ def _check_schedule(scenario: Scenario, blame: Callable[[str, str], InputError])
                     f"controller.joint_limits.barrier_gain ({gain} 1/s) times the control period must be at most "
                     f"{BARRIER_GAIN_TIMES_PERIOD} (the barrier is exact only in continuous time): at most "
                     f"{BARRIER_GAIN_TIMES_PERIOD / scenario.control_period:g} 1/s here")
+    for k, surface in enumerate(scenario.surfaces):
+        if surface.solref[0] < 2.0 / rates.physics_hz:
+            raise blame(f"surfaces.{k}.solref", f"surfaces.{k}.solref: time constant {surface.solref[0]} s must be at "
+                                                 f"least twice the physics step ({1.0 / rates.physics_hz:g} s), or "
+                                                 "contacts jitter")
     gain = scenario.controller.joint_observer_gain if isinstance(scenario.controller, ControllerConfig) else None
     if gain is not None and gain * scenario.control_period > OBSERVER_GAIN_TIMES_PERIOD:
         raise blame("controller.joint_observer_gain",

@@ -10,6 +10,7 @@ base and the end effector. World frame ENU, SI units.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Literal, NamedTuple
 
 import mujoco
@@ -18,6 +19,7 @@ import numpy as np
 from aeroarm.conventions import Vector, constant
 from aeroarm.plant.mujoco_plant import build_spec
 from aeroarm.robot.description import RobotDescription
+from aeroarm.world.surfaces import Surface
 
 Camera = Literal["follow", "fixed", "end-effector"]
 CAMERAS: tuple[str, ...] = ("follow", "fixed", "end-effector")
@@ -40,11 +42,11 @@ TRAIL_S = 2.0
 TRAIL_POINTS = 40
 
 
-def visual_model(robot: RobotDescription) -> mujoco.MjModel:
-    """The plant's model of ``robot`` with visual geoms, a floor and a light; geoms collide with nothing and add
-    no mass (the spec takes inertias as given). The plant's payload body is left out: it has no joint, so the
-    replayed qpos is the same without it."""
-    spec = build_spec(robot, timestep=1e-3, integrator="rk4")
+def visual_model(robot: RobotDescription, surfaces: Sequence[Surface] = ()) -> mujoco.MjModel:
+    """The plant's model of ``robot`` and its ``surfaces`` with visual geoms, a floor and a light; geoms collide
+    with nothing and add no mass (the spec takes inertias as given); the collision shapes stay hidden (group 3).
+    The plant's payload body is left out: it has no joint, so the replayed qpos is the same without it."""
+    spec = build_spec(robot, timestep=1e-3, integrator="rk4", surfaces=surfaces)
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1920, 1080
     spec.visual.quality.shadowsize = 1024
     spec.visual.quality.offsamples = 0  # multisampling doubles the time of a software (llvmpipe) frame

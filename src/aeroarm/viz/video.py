@@ -194,7 +194,7 @@ class _Panel:
         from aeroarm.viz.scene import visual_model
 
         self.replay, self.camera = replay, camera
-        self.model = visual_model(replay.robot)
+        self.model = visual_model(replay.robot, replay.scenario.surfaces)
         self.model.vis.global_.offwidth, self.model.vis.global_.offheight = width, height  # buffers of this size
         self.data = mujoco.MjData(self.model)
         self.renderer = mujoco.Renderer(self.model, height, width)

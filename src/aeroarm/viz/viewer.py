@@ -21,7 +21,7 @@ def view(folder: Path) -> None:
     import mujoco.viewer
 
     replay = load_replay(folder)
-    model = visual_model(replay.robot)
+    model = visual_model(replay.robot, replay.scenario.surfaces)
     data = mujoco.MjData(model)
     start, end = float(replay.times[0]), float(replay.times[-1])
     state = {"t": start, "paused": False}

@@ -20,3 +20,9 @@ drag:
   air_density: 1.225                         # [kg/m^3], ISA sea level
   base_area_coefficients: [0.04, 0.04, 0.08] # CdA along base x, y, z [m^2] (~0.45 m quad-X, 10" props)
   link_area_coefficients: {}                 # isotropic CdA per arm link [m^2], e.g. {link2: 0.007}; absent: 0
+# Contact shapes, used only when a scenario has surfaces (docs/robot.md#collision-geometry); these are the defaults.
+collision:
+  tool_radius: 0.01                  # tool-tip sphere at the end effector [m]
+  base_half_size: [0.06, 0.06, 0.03] # base box, base frame [m]
+  rotor_radius: 0.127                # 10" propeller disc [m]
+  link_radius: 0.015                 # arm link capsules [m]
