@@ -115,6 +115,9 @@ CASES = [
     bad_set("surfaces=[{type: box, position: [1, 0, 1], solref: [0.001, 1.0]}]",
             "surfaces.0.solref: time constant 0.001 s must be at least twice the physics step"),
     bad_set("surfaces=[{type: box, position: [1, 0, 1], solimp: [0.9, 0.95, 0.001, 0.5, 0.5]}]", "surfaces.0.solimp"),
+    bad_set("surfaces=[{type: plane, position: [0, 0, -1]}, {type: box, position: [0.2, -0.2, 1.0], size: [0.05, 0.05, "
+            "0.05]}]", "surfaces.1: rotor 1 touches it at the start (initial state)", named=False),
+    bad_set("surfaces=[{type: plane, position: [0, 0, 3]}]", "surfaces.0: the base touches it at the start", named=False),
     bad_set("reference.end_effector.start=[1, x, 2]", "reference.end_effector.start.1: Input should be a valid number"),
     bad_set("robot=nowhere/airframe.yaml", "{tmp}/nowhere/airframe.yaml: file not found", named=False),
     Case("unknown scenario", ("run", "s99-nothing"), "s99-nothing: no such scenario file"),

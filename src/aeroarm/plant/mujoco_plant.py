@@ -287,18 +287,20 @@ class MujocoPlant:
                 before_step(self)
             mujoco.mj_step(self.model, self.data)
             if self.data.ncon and self._strike is None:
-                self._strike = self._first_strike()
+                touching = self.touching()
+                self._strike = None if touching is None else f"t = {self.data.time:.3f} s: {touching[0]} struck " \
+                                                              f"surfaces.{touching[1]}"
         return self.observe()
 
-    def _first_strike(self) -> str | None:
-        """"t = T s: SHAPE struck surface K" for the first contact of a robot shape other than the tool with a
-        surface at this step, or None."""
+    def touching(self) -> tuple[str, int] | None:
+        """(shape, surface index) of the first contact of a robot shape other than the tool with a surface at the
+        current state (as of the last step or reset), or None."""
         for contact in self.data.contact[: self.data.ncon]:
             pair = (int(contact.geom1), int(contact.geom2))
             surface = next((g for g in pair if g in self._surface_geoms), None)
             shape = next((g for g in pair if g not in self._surface_geoms), None)
             if surface is not None and shape is not None and self._geom_names[shape] != TOOL_GEOM:
-                return f"t = {self.data.time:.3f} s: {_label(self._geom_names[shape])} struck surfaces.{self._surface_geoms[surface]}"
+                return _label(self._geom_names[shape]), self._surface_geoms[surface]
         return None
 
     @property

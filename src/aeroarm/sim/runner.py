@@ -208,6 +208,13 @@ def build(scenario: Scenario, log_in_memory: bool = False, cache: BuildCache | N
     state = RobotState(
         np.array(scenario.initial.base_position), rot_z(scenario.initial.yaw), np.zeros(6 + truth.n_joints), q0
     )
+    if scenario.surfaces:
+        at_start = MujocoPlant(truth, surfaces=scenario.surfaces)
+        at_start.reset(state)
+        touching = at_start.touching()
+        if touching is not None:
+            raise InputError(f"surfaces.{touching[1]}: {touching[0]} touches it at the start (initial state); only the "
+                             "tool may touch a surface")
     setup = Setup(truth, model, reference, state, static_hover_command(robot.arm, state))
     footprint = Footprint.of(scenario, cache.row_bytes(scenario, setup), log_in_memory)
     check_memory(footprint)
