@@ -78,7 +78,7 @@ CASES = [
     bad_robot("nan yaw moment", "airframe.yaml: yaw_moment_coefficient", airframe={"yaw_moment_coefficient": NAN}),
     bad_robot("negative rotor disc", "airframe.yaml: collision.rotor_radius",
               airframe={"collision": {"rotor_radius": -0.1}}),
-    bad_robot("flat base box", "airframe.yaml: collision.base_half_size: half-sizes must be positive",
+    bad_robot("flat base box", "airframe.yaml: collision.base_half_size: every entry must be positive",
               airframe={"collision": {"base_half_size": [0.06, 0.0, 0.03]}}),
     bad_robot("unknown collision shape", "airframe.yaml: collision.skids", airframe={"collision": {"skids": 0.1}}),
     bad_robot("nan rotor position", "airframe.yaml: rotors.0.position.1: Input should be a finite number",

@@ -33,6 +33,16 @@ Vec3 = tuple[Real, Real, Real]
 """Three reals: a vector [x, y, z] in the frame its field names."""
 
 
+def _positive(values: tuple[float, ...]) -> tuple[float, ...]:
+    if any(v <= 0.0 for v in values):
+        raise ValueError(f"every entry must be positive, got {list(values)}")
+    return values
+
+
+PositiveVec3 = Annotated[tuple[Real, Real, Real], AfterValidator(_positive)]
+"""Three positive reals: per-axis gains, half-sizes."""
+
+
 def _plain(name: str) -> str:
     if not PLAIN_NAME.fullmatch(name):
         raise ValueError(f"expected a plain name (letters, digits, '.', '_', '-'; a letter or digit first: it names a "

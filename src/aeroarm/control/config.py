@@ -9,7 +9,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from aeroarm.conventions import GRAVITY
-from aeroarm.schema import Flag, Real
+from aeroarm.schema import Flag, PositiveVec3, Real
 from aeroarm.tree import deep_merge, parse_yaml
 
 PROFILES = ("paper", "tuned")
@@ -18,13 +18,7 @@ DEFAULT_MARGIN: float = 0.0262
 deg recommended, docs/controller.md#margins-continuous-joints-and-conflicts)."""
 
 
-def _positive(values: tuple[float, ...]) -> tuple[float, ...]:
-    if any(v <= 0.0 for v in values):
-        raise ValueError(f"every entry must be positive, got {list(values)}")
-    return values
-
-
-Triple = Annotated[tuple[Real, Real, Real], AfterValidator(_positive)]
+Triple = PositiveVec3
 
 
 class Gains(BaseModel):

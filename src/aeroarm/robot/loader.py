@@ -28,7 +28,7 @@ from aeroarm.robot.description import (
     Rotor,
 )
 from aeroarm.robot.urdf import read_urdf
-from aeroarm.schema import Real
+from aeroarm.schema import PositiveVec3, Real
 from aeroarm.tree import parse_yaml
 
 DEFAULT_ROBOT = "default"
@@ -68,19 +68,12 @@ class CollisionSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     tool_radius: Real = Field(default=DEFAULT_COLLISION.tool_radius, gt=0.0, le=0.1,
                               description="tool-tip sphere at the end effector [m]")
-    base_half_size: tuple[Real, Real, Real] = Field(default=tuple(DEFAULT_COLLISION.base_half_size.tolist()),
-                                                    description="base box half-sizes, base frame [m]")
+    base_half_size: PositiveVec3 = Field(default=tuple(DEFAULT_COLLISION.base_half_size.tolist()),
+                                         description="base box half-sizes, base frame [m]")
     rotor_radius: Real = Field(default=DEFAULT_COLLISION.rotor_radius, gt=0.0, le=1.0,
                                description="propeller disc radius [m]")
     link_radius: Real = Field(default=DEFAULT_COLLISION.link_radius, gt=0.0, le=0.2,
                               description="arm link capsule radius [m]")
-
-    @field_validator("base_half_size")
-    @classmethod
-    def _positive(cls, value: tuple[float, float, float]) -> tuple[float, float, float]:
-        if any(v <= 0.0 for v in value):
-            raise ValueError("half-sizes must be positive")
-        return value
 
 
 class AirframeSpec(BaseModel):

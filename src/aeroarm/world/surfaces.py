@@ -14,7 +14,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from aeroarm.schema import Real
+from aeroarm.schema import PositiveVec3, Real
 
 SURFACE_SOLREF: tuple[float, float] = (0.005, 1.0)
 """Default contact softness: a 5 ms time constant, critically damped (MuJoCo's own default, 20 ms, lets a 3 N push
@@ -30,18 +30,11 @@ class Surface(BaseModel):
     type: Literal["plane", "box"]
     position: tuple[Real, Real, Real]
     rpy: tuple[Real, Real, Real] = (0.0, 0.0, 0.0)
-    size: tuple[Real, Real, Real] = (1.0, 1.0, 0.05)
+    size: PositiveVec3 = (1.0, 1.0, 0.05)
     friction: Real = Field(0.5, ge=0.0, le=5.0)
     """Coulomb coefficient mu of the tool sliding on it (the robot's shapes have none of their own)."""
     solref: tuple[Real, Real] = SURFACE_SOLREF
     solimp: tuple[Real, Real, Real, Real, Real] = SURFACE_SOLIMP
-
-    @field_validator("size")
-    @classmethod
-    def _positive_size(cls, value: tuple[float, float, float]) -> tuple[float, float, float]:
-        if any(v <= 0.0 for v in value):
-            raise ValueError("half-sizes must be positive [m]")
-        return value
 
     @field_validator("solref")
     @classmethod
