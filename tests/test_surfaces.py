@@ -74,6 +74,8 @@ def test_a_flight_into_a_box_ends_failed_and_a_surface_out_of_reach_changes_noth
     assert struck.status == "failed" and "rotor" in struck.cause and "struck surfaces.0" in struck.cause
     t = float(struck.cause.split()[2])
     assert 5.0 < t < 9.0  # during the first move, which passes through the box
+    wrench = struck.read(["contact_wrench_tool"])["contact_wrench_tool"]  # logged and described with surfaces
+    assert wrench.shape[1] == 6 and not wrench.any() and "contact_wrench_tool" in struck.steps.descriptions
     floor = "surfaces=[{type: plane, position: [0.0, 0.0, 0.0], size: [2.0, 2.0, 0.05]}]"
     free, with_floor = (run(load_scenario("s1-setpoint", ["duration_s=1", *extra])) for extra in ([], [floor]))
     assert with_floor.status == free.status == "ok"
@@ -113,3 +115,40 @@ def test_a_campaign_draws_a_surface_s_pose_and_friction(tmp_path) -> None:
     frictions = [scenario.surfaces[0].friction for scenario in scenarios]
     assert all(0.2 <= f <= 0.8 for f in frictions) and len(set(frictions)) == 4
     assert all(1.48 <= x <= 1.52 for scenario in scenarios for x in scenario.surfaces[0].position)
+
+
+def test_a_static_push_reads_the_same_on_the_wrist_sensor_as_in_mujoco_s_contact(robot) -> None:
+    """No gravity; the arm stretched out (its tip 9 cm beyond the rotor discs) and held stiff (a joint PD at the
+    physics rate on a test-only armature); 2 N pushes the vehicle towards a wall along a line through the tool tip,
+    so that at rest the wall carries it all through the tool. The wrist sensor's reading, turned to the world, is
+    MuJoCo's contact force on the tool (mj_contactForce, its own frame) and the 2 N applied, to 2 %, pointing away
+    from the wall."""
+    q0 = np.array([0.0, -1.4, 0.0, 0.0, -0.17])
+    start = RobotState(np.array([0.0, 0.0, 1.0]), np.eye(3), np.zeros(6 + robot.n_joints), q0)
+    free = MujocoPlant(robot)
+    free.reset(start)
+    tip = free.ee_point.copy()
+    wall = Surface(type="plane", position=(tip[0] + 0.012, 0.0, 1.0), rpy=(0.0, -np.pi / 2, 0.0))  # normal -x
+    plant = MujocoPlant(robot, surfaces=[wall])
+    plant.model.opt.gravity[:] = 0.0
+    plant.model.dof_armature[6:] = 0.01  # so that a stiff joint PD is stable at the physics step
+    plant.reset(start)
+    push, base = np.array([2.0, 0.0, 0.0]), robot.base_link
+
+    def pushed(p: MujocoPlant) -> None:
+        velocity, spin = p.data.qvel[0:3], p.data.xmat[p.body_id(base)].reshape(3, 3) @ p.data.qvel[3:6]
+        p.apply_external_wrench(base, push - 3.0 * velocity, p.point_to_com(base, p.ee_point, push) - 0.5 * spin)
+
+    for _ in range(3000):  # 3 s
+        state = plant.observe().robot
+        plant.step(np.zeros(len(robot.airframe.rotors)), 20.0 * (q0 - state.q) - 1.0 * state.dq, before_step=pushed)
+    assert plant.strike is None and contacts(plant) == {("surface:0", "tool")}
+    contact = plant.data.contact[0]
+    local = np.zeros(6)
+    mujoco.mj_contactForce(plant.model, plant.data, 0, local)
+    on_tool = contact.frame.reshape(3, 3).T @ local[:3]  # on geom2 (the tool), world
+    assert plant.model.geom(int(contact.geom2)).name == "tool"
+    sensed = plant.observe().ee_rotation @ plant.tool_wrench()[:3]
+    np.testing.assert_allclose(sensed, on_tool, atol=0.02 * 2.0)
+    np.testing.assert_allclose(sensed, -push, atol=0.02 * 2.0)
+    assert sensed[0] < -1.9  # the wall pushes the tool back, towards -x

@@ -46,6 +46,8 @@ INTEGRATORS = {
 EE_SITE = "end_effector"
 PAYLOAD_BODY = "payload"
 TOOL_GEOM = "tool"
+TOOL_BODY = "tool"
+FT_SITE = "wrist_ft"
 SURFACE_PREFIX = "surface:"
 CONTACT_BIT = 1
 """A robot shape has it as contype, a surface as conaffinity: robot shapes touch surfaces, never each other."""
@@ -122,6 +124,8 @@ def build_spec(description: RobotDescription, timestep: float, integrator: str, 
         _add_collision_shapes(description, bodies)
         for k, surface in enumerate(surfaces):
             _add_surface(spec.worldbody, k, surface)
+        for kind in (mujoco.mjtSensor.mjSENS_FORCE, mujoco.mjtSensor.mjSENS_TORQUE):
+            spec.add_sensor(type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=FT_SITE)
     if payload:
         held = bodies[description.end_effector].add_body(name=PAYLOAD_BODY)
         held.mass, held.inertia, held.explicitinertial = 0.0, [0.0, 0.0, 0.0], True
@@ -177,7 +181,10 @@ def _add_collision_shapes(description: RobotDescription, bodies: dict[str, mujoc
         if joint.parent != description.base_link and np.linalg.norm(end) > 1e-6:
             _shape(bodies[joint.parent], f"link:{joint.parent}", mujoco.mjtGeom.mjGEOM_CAPSULE, [shapes.link_radius],
                    fromto=[0.0, 0.0, 0.0, *end])
-    _shape(bodies[description.end_effector], TOOL_GEOM, mujoco.mjtGeom.mjGEOM_SPHERE, [shapes.tool_radius])
+    tool = bodies[description.end_effector].add_body(name=TOOL_BODY)  # massless, welded: the wrist sensor's child
+    tool.mass, tool.inertia, tool.explicitinertial = 0.0, [0.0, 0.0, 0.0], True
+    _shape(tool, TOOL_GEOM, mujoco.mjtGeom.mjGEOM_SPHERE, [shapes.tool_radius])
+    tool.add_site(name=FT_SITE)
 
 
 def _label(shape: str) -> str:
@@ -302,6 +309,15 @@ class MujocoPlant:
             if surface is not None and shape is not None and self._geom_names[shape] != TOOL_GEOM:
                 return _label(self._geom_names[shape]), self._surface_geoms[surface]
         return None
+
+    def tool_wrench(self) -> Vector:
+        """[force (N); torque (N m)] the world applies to the tool, at the tool tip's centre, in the end-effector
+        frame: the wrist force/torque sensor's true reading (MuJoCo's force and torque sensors between the
+        massless tool and the end-effector link read the link's action on the tool: the opposite). Zeros without
+        surfaces (no sensor)."""
+        if self.model.nsensordata < 6:
+            return np.zeros(6)
+        return -self.data.sensordata[:6].copy()
 
     @property
     def strike(self) -> str | None:

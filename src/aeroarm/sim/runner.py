@@ -150,6 +150,11 @@ def _robot_key(scenario: Scenario) -> str:
                        scenario.integrator])
 
 
+CONTACT_WRENCH_COLUMN = ("the wrench the surfaces apply to the tool [force (N); torque (N m)] at the tool tip's "
+                         "centre, end-effector frame (the wrist F/T sensor's true reading)")
+"""Logged per control step when the scenario has surfaces."""
+
+
 def true_robot(scenario: Scenario) -> TrueRobot:
     """Load the robot, apply the actuator overrides and check that MuJoCo accepts it."""
     truth = load_robot(scenario.robot)
@@ -236,6 +241,8 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
         controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)
     steps = StepLog(log_path, expected_steps=int(round(scenario.duration_s * scenario.rates.control_hz)) + 1)
     steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed, controller=controller.name)
+    if scenario.surfaces:
+        steps.descriptions["contact_wrench_tool"] = CONTACT_WRENCH_COLUMN
     steps.descriptions.update({**STEP_COLUMNS, **getattr(controller, "columns", {}), **world.described,
                                **(ESTIMATE_COLUMNS if scenario.sensing.enabled else {})})
     log = RunLog(steps, controller.name, kind)
@@ -312,6 +319,8 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
                 return
             log.control_step_us.append((time.perf_counter() - tick) * 1e6)
             row = step_columns(t, truth, ref, command)
+            if scenario.surfaces:
+                row["contact_wrench_tool"] = plant.tool_wrench()
             if sensing is not None:
                 row |= estimate_columns(estimate, sensing)
             if world.effects:
