@@ -129,14 +129,15 @@ class CascadeSolver:
             projected = basis.T @ level.hessian @ basis
             gradient = basis.T @ (level.hessian @ x + level.gradient)
             values, vectors = _eigh(projected)
-            null = values <= NULL_TOLERANCE * max(1.0, float(values[-1]))
-            damping = self.damping * max(1.0, float(values[-1]))
+            scale = max(1.0, float(values[-1]))
+            null = values <= NULL_TOLERANCE * scale
+            damping = self.damping * scale
             z = (vectors / np.where(null, -np.inf, -(values + damping))) @ (vectors.T @ gradient)  # its own optimum there
             step = moves @ z
             if (step[n:] <= slack).all():  # it meets the limits: no QP to solve
                 counts.append((0, int(np.count_nonzero(slack - step[n:] <= tolerance))))
             else:
-                problem = QPProblem(projected + (self._epsilon * max(1.0, float(values[-1])) + damping) * np.eye(z.size),
+                problem = QPProblem(projected + (self._epsilon * scale + damping) * np.eye(z.size),
                                     gradient, np.zeros((0, z.size)), np.zeros(0), rows, slack)
                 solution = self._solvers[k].solve(problem)
                 if not solution.ok:

@@ -129,8 +129,7 @@ class WholeBodyController:
         if self.integral is not None:
             s, integral_force = self.integral.force(state.nu, terms.mass, terms.coriolis)
             bias = bias + integral_force
-        if self.observer is not None:
-            bias = bias.copy()
+        if self.observer is not None:  # bias is this step's own array
             bias[JOINTS] -= self.observer.update(state.nu, terms)
         inputs = StepInputs(state, terms, AffineForce(terms.mass, bias, state.rotation), ref, self.actuators,
                             integral_force)

@@ -18,6 +18,7 @@ from aeroarm.conventions import E1, E3, Matrix, Vector
 from aeroarm.schema import Flag, Real, Vec3
 from aeroarm.world.effect import Effect, EffectContext
 from aeroarm.world.entry import Entry
+from aeroarm.world.window import window_end
 
 if TYPE_CHECKING:
     from aeroarm.world.plant_access import PlantAccess
@@ -102,8 +103,8 @@ class Wind(Entry):
     @field_validator("gusts")
     @classmethod
     def _inside_window(cls, gusts: list[Gust], info: ValidationInfo) -> list[Gust]:
-        t_start, t_end, length = (info.data.get(key) for key in ("t_start", "t_end", "duration_s"))
-        end = math.inf if t_end is None and length is None else t_end if length is None else (t_start or 0.0) + length
+        t_start = info.data.get("t_start")
+        end = window_end(t_start or 0.0, info.data.get("t_end"), info.data.get("duration_s"))
         for k, gust in enumerate(gusts):
             if t_start is not None and not (t_start <= gust.t_start and gust.t_start + gust.duration_s <= end):
                 raise ValueError(f"gust {k} spans [{gust.t_start}, {gust.t_start + gust.duration_s}] s, outside "

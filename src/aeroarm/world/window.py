@@ -10,6 +10,13 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from aeroarm.schema import Real
 
 
+def window_end(t_start: float, t_end: float | None, duration_s: float | None) -> float:
+    """The end [s] of a window given by its end or its length; +inf when neither is given."""
+    if duration_s is not None:
+        return float(t_start) + float(duration_s)
+    return math.inf if t_end is None else float(t_end)
+
+
 class Window(BaseModel):
     """Active for t_start <= t < t_end [s] (scenario time), t_end = t_start + ``duration_s`` when the length is
     given instead; neither: until the end of the run."""
@@ -30,9 +37,7 @@ class Window(BaseModel):
     @property
     def end(self) -> float:
         """The end [s], or +inf when open-ended."""
-        if self.duration_s is not None:
-            return float(self.t_start) + float(self.duration_s)
-        return math.inf if self.t_end is None else float(self.t_end)
+        return window_end(self.t_start, self.t_end, self.duration_s)
 
     @property
     def finite_end(self) -> float | None:
