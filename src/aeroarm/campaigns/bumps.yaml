@@ -16,6 +16,9 @@ overrides:
   - duration_s=22
   # The momentum observer of the external joint torques, 100 1/s (a 10 ms time constant at the 200 Hz loop).
   - controller.joint_observer_gain=100
+  # 0.06 rad (3.4 deg) from the joint stops instead of 1.5 deg: a push that ends or starts leaves the light wrist
+  # (3e-5 kg m^2) one observer time constant of wrong torque, which carried it up to 41 mrad past a 1.5 deg margin.
+  - controller.joint_limits.margin_rad=0.06
   # The off-nominal entries, at nominal values that the parameters below replace in every run.
   - >-
     disturbances=[

@@ -166,6 +166,9 @@ class ControllerConfig(BaseModel):
     joint_observer_gain: Real | None = Field(None, gt=0.0)
     """K_O [1/s] of the momentum observer of the external joint torques (docs/controller.md#joint-torque-observer);
     null: off (the paper's law)."""
+    joint_observer_washout_s: Real = Field(1.0, gt=0.0)
+    """[s] the observer's force at the tool reaches the base without its steady part, a first-order low-pass of this
+    time constant: steady forces on the base are the integral action's (docs/controller.md#joint-torque-observer)."""
     level_damping: Real = Field(1e-3, ge=0.0, lt=1.0)
     """``wbc-hqp``: each level is a damped least squares, this times its largest eigenvalue on the diagonal
     (docs/controller.md#singularity-robust-levels); 0: the exact lexicographic solution."""

@@ -112,7 +112,7 @@ def make_controller(config: ControllerConfig | GeometricConfig, model: Controlle
         actuators, dt, clip=config.type == "wbc-unconstrained",
         priorities=task_levels(config, [task.name for task in tasks]) if config.type == "wbc-hqp" else None,
         observer=None if config.joint_observer_gain is None else
-        JointTorqueObserver(config.joint_observer_gain, dt, actuators.torque_max),
+        JointTorqueObserver(config.joint_observer_gain, dt, actuators.torque_max, config.joint_observer_washout_s),
         level_damping=config.level_damping,
     )
 

@@ -130,7 +130,8 @@ class WholeBodyController:
             s, integral_force = self.integral.force(state.nu, terms.mass, terms.coriolis)
             bias = bias + integral_force
         if self.observer is not None:  # bias is this step's own array
-            bias[JOINTS] -= self.observer.update(state.nu, terms)
+            self.observer.update(state.nu, terms)
+            bias -= self.observer.generalised_force(terms, state.rotation)
         inputs = StepInputs(state, terms, AffineForce(terms.mass, bias, state.rotation), ref, self.actuators,
                             integral_force)
         tasks = tuple(task.objective(inputs) for task in self.tasks)
