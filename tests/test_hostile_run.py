@@ -118,6 +118,13 @@ CASES = [
     bad_set("surfaces=[{type: plane, position: [0, 0, -1]}, {type: box, position: [0.2, -0.2, 1.0], size: [0.05, 0.05, "
             "0.05]}]", "surfaces.1: rotor 1 touches it at the start (initial state)", named=False),
     bad_set("surfaces=[{type: plane, position: [0, 0, 3]}]", "surfaces.0: the base touches it at the start", named=False),
+    Case("F/T rate off the loop's", ("run", "s3-sensing", "--set", "surfaces=[{type: plane, position: [0, 0, -1]}]",
+                                      "--set", "sensing.force_torque.rate_hz=300", "--out", "{tmp}/run"),
+         "--set sensing.force_torque.rate_hz=300: sensing.force_torque.rate_hz (300.0 Hz) must divide, or be a "
+         "multiple of, the control rate (200.0 Hz) and sensing.imu.rate_hz (200.0 Hz): every rate an integer divisor "
+         "of the fastest"),
+    bad_set("sensing.force_torque.cutoff_hz=-5", "sensing.force_torque.cutoff_hz"),
+    bad_set("sensing.force_torque.force.noise_density=-1", "sensing.force_torque.force.noise_density"),
     bad_set("reference.end_effector.start=[1, x, 2]", "reference.end_effector.start.1: Input should be a valid number"),
     bad_set("robot=nowhere/airframe.yaml", "{tmp}/nowhere/airframe.yaml: file not found", named=False),
     Case("unknown scenario", ("run", "s99-nothing"), "s99-nothing: no such scenario file"),

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-STREAMS = ("imu", "gnss", "imu_outliers", "wind")
+STREAMS = ("imu", "gnss", "imu_outliers", "wind", "force_torque")
 """Stream names in key order (imu and gnss first: the order the sensing loop has always drawn them in)."""
 
 

@@ -1,7 +1,8 @@
 """Sensor configuration models (pydantic v2, ``extra="forbid"``).
 
 Defaults are the paper's sensor set: TDK ICM-42688-P IMU (paper table ``tab:imu_params``), u-blox ZED-F9P
-RTK-GNSS at 10 Hz, 12-bit absolute joint encoders. Property names follow MATLAB's ``accelparams``,
+RTK-GNSS at 10 Hz, 12-bit absolute joint encoders; and a wrist force/torque sensor of the ATI Nano17 class
+(docs/sensing.md#wrist-force-torque-sensor). Property names follow MATLAB's ``accelparams``,
 ``gyroparams`` and ``gpsSensor`` (docs/sensing.md#paper-parameters, docs/sensing.md#gnss) in snake case.
 SI units throughout.
 """
@@ -66,6 +67,36 @@ class GyroscopeParams(TriadParams):
     resolution: Real = Field(default=0.001065, ge=0.0)
     noise_density: Real = Field(default=4.89e-5, ge=0.0)
     bias_instability: Real = Field(default=2.0e-4, ge=0.0)
+
+
+class ForceParams(TriadParams):
+    """The F/T sensor's force triad [N], tool frame; defaults: ATI Nano17 (SI-12-0.12) range and resolution, white
+    noise of one resolution step (1 sigma) at 1 kHz (docs/sensing.md#wrist-force-torque-sensor)."""
+
+    measurement_range: float = Field(default=12.0, gt=0.0, allow_inf_nan=True, strict=True)
+    resolution: Real = Field(default=1.0 / 320.0, ge=0.0)
+    noise_density: Real = Field(default=1.4e-4, ge=0.0)
+
+
+class TorqueParams(TriadParams):
+    """The F/T sensor's torque triad [N m], tool frame; defaults as :class:`ForceParams` (Nano17: 0.12 N m,
+    1/64 N mm)."""
+
+    measurement_range: float = Field(default=0.12, gt=0.0, allow_inf_nan=True, strict=True)
+    resolution: Real = Field(default=1.0 / 64000.0, ge=0.0)
+    noise_density: Real = Field(default=7.0e-7, ge=0.0)
+
+
+class ForceTorqueConfig(BaseModel):
+    """6-axis wrist force/torque sensor between the last link and the tool: sample rate, the force and torque triads
+    (bias, noise, range, resolution) and the first-order low-pass of its output (``cutoff_hz``; 0: none)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    rate_hz: Real = Field(default=1000.0, gt=0.0, le=1e5)
+    force: ForceParams = ForceParams()
+    torque: TorqueParams = TorqueParams()
+    cutoff_hz: Real = Field(default=200.0, ge=0.0)
 
 
 class IMUConfig(BaseModel):

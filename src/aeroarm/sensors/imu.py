@@ -18,7 +18,7 @@ from aeroarm.conventions import GRAVITY, Matrix, Vector
 from aeroarm.sensors.config import IMUConfig, TriadParams
 from aeroarm.sensors.encoders import quantize
 
-_DRAWS_PER_TRIAD = 9
+DRAWS_PER_TRIAD = 9
 """Standard normals per triad and sample: bias instability, white noise, random walk (3 axes each)."""
 
 
@@ -27,7 +27,7 @@ def specific_force(accel_reading: ArrayLike) -> NDArray[np.float64]:
     return -np.asarray(accel_reading, dtype=float)
 
 
-class _Triad:
+class Triad:
     """One sensor triad: bulk model, bias instability (IIR), white noise, random walk, saturation, quantisation.
 
     Stateful across calls (filter and random-walk states start at zero, never reset),
@@ -95,8 +95,8 @@ class IMU:
         self.config = config
         self.dt: float = 1.0 / config.rate_hz
         self._rng = rng
-        self._accel = _Triad(config.accelerometer, config.rate_hz)
-        self._gyro = _Triad(config.gyroscope, config.rate_hz)
+        self._accel = Triad(config.accelerometer, config.rate_hz)
+        self._gyro = Triad(config.gyroscope, config.rate_hz)
         self._mount = np.asarray(config.mount_position, dtype=float)
         self._mounted_off_centre = bool(np.any(self._mount))
 
@@ -148,7 +148,7 @@ class IMU:
                 angular_accelerations_body, dtype=float
             )
             force = force + np.cross(wd, self._mount) + np.cross(w, np.cross(w, self._mount))
-        draws = self._rng.standard_normal((n_samples, 2 * _DRAWS_PER_TRIAD))
-        accel = self._accel.simulate(-force, draws[:, :_DRAWS_PER_TRIAD])  # MATLAB: x = -acc + g_vec (ENU)
-        gyro = self._gyro.simulate(w, draws[:, _DRAWS_PER_TRIAD:])
+        draws = self._rng.standard_normal((n_samples, 2 * DRAWS_PER_TRIAD))
+        accel = self._accel.simulate(-force, draws[:, :DRAWS_PER_TRIAD])  # MATLAB: x = -acc + g_vec (ENU)
+        gyro = self._gyro.simulate(w, draws[:, DRAWS_PER_TRIAD:])
         return accel, gyro

@@ -29,19 +29,21 @@ from aeroarm.control.factory import make_controller
 from aeroarm.conventions import Vector, rot_z
 from aeroarm.errors import InputError, SimulationError
 from aeroarm.io.log import StepLog
-from aeroarm.model.hover import static_hover_command
 from aeroarm.model.dynamics import ControllerModel
+from aeroarm.model.hover import static_hover_command
 from aeroarm.plant.mujoco_plant import MujocoPlant, PlantState, warnings_reported
 from aeroarm.reference.tasks import SampledReference, TaskReference, TaskSample
 from aeroarm.robot.description import Inertial, RobotDescription
 from aeroarm.robot.loader import load_robot
 from aeroarm.robot.perturbation import perturb
+from aeroarm.seeding import rng
+from aeroarm.sensors import ForceTorqueSensor
 from aeroarm.sim.health import LimitMonitor, TrackingMonitor
 from aeroarm.sim.preflight import MAX_TILT_DEG, FeasibilityInputs, Footprint, check_feasibility, check_memory
 from aeroarm.sim.recording import ESTIMATE_COLUMNS, STEP_COLUMNS, RunLog, estimate_columns, step_columns
 from aeroarm.sim.scenario import Scenario, initial_joints, scenario_yaml
-from aeroarm.sim.status import RunStatus
 from aeroarm.sim.sensing import SensingLoop
+from aeroarm.sim.status import RunStatus
 from aeroarm.state import RobotState
 from aeroarm.world.disturbances import check_disturbances
 from aeroarm.world.effect import Effect, Told
@@ -150,8 +152,12 @@ def _robot_key(scenario: Scenario) -> str:
                        scenario.integrator])
 
 
-CONTACT_WRENCH_COLUMN = ("the wrench the surfaces apply to the tool [force (N); torque (N m)] at the tool tip's "
-                         "centre, end-effector frame (the wrist F/T sensor's true reading)")
+CONTACT_COLUMNS = {
+    "contact_wrench_tool": "the wrench the surfaces apply to the tool [force (N); torque (N m)] at the tool tip's "
+                           "centre, end-effector frame (the wrist F/T sensor's true reading)",
+    "contact_wrench_measured": "the wrist F/T sensor's last output of that wrench [force (N); torque (N m)], "
+                               "end-effector frame (bias, noise, range, resolution, low-pass: sensing.force_torque)",
+}
 """Logged per control step when the scenario has surfaces."""
 
 
@@ -242,7 +248,7 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     steps = StepLog(log_path, expected_steps=int(round(scenario.duration_s * scenario.rates.control_hz)) + 1)
     steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed, controller=controller.name)
     if scenario.surfaces:
-        steps.descriptions["contact_wrench_tool"] = CONTACT_WRENCH_COLUMN
+        steps.descriptions.update(CONTACT_COLUMNS)
     steps.descriptions.update({**STEP_COLUMNS, **getattr(controller, "columns", {}), **world.described,
                                **(ESTIMATE_COLUMNS if scenario.sensing.enabled else {})})
     log = RunLog(steps, controller.name, kind)
@@ -287,6 +293,9 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
     limits = LimitMonitor(setup.truth)
     control_every = scenario.ticks_per(scenario.rates.control_hz)
     imu_every = scenario.ticks_per(scenario.sensing.imu.rate_hz) if sensing is not None else 0
+    wrist = ForceTorqueSensor(scenario.sensing.force_torque, rng(scenario.seed, "force_torque")) \
+        if scenario.surfaces else None
+    wrist_every = scenario.ticks_per(scenario.sensing.force_torque.rate_hz) if wrist is not None else 0
     n_ticks = int(round(scenario.duration_s * scenario.tick_hz))
     per_tick = scenario.physics_steps_per_tick
     reference = SampledReference(setup.reference, scenario.tick_hz, control_every, n_ticks // control_every)
@@ -294,6 +303,8 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
         t = k / scenario.tick_hz
         if sensing is not None and k % imu_every == 0:
             sensing.imu_tick(plant, truth.robot, t)
+        if wrist is not None and k % wrist_every == 0:
+            wrist.measure(plant.tool_wrench())
         if k % control_every == 0:
             estimate = None
             if sensing is not None:
@@ -320,7 +331,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             log.control_step_us.append((time.perf_counter() - tick) * 1e6)
             row = step_columns(t, truth, ref, command)
             if scenario.surfaces:
-                row["contact_wrench_tool"] = plant.tool_wrench()
+                row["contact_wrench_tool"], row["contact_wrench_measured"] = plant.tool_wrench(), wrist.reading
             if sensing is not None:
                 row |= estimate_columns(estimate, sensing)
             if world.effects:

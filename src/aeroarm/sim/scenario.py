@@ -192,9 +192,11 @@ class Scenario(BaseModel):
 
     @property
     def tick_hz(self) -> float:
-        """The loop's tick: the control rate, or the IMU rate when sensing and faster."""
+        """The loop's tick: the fastest of the control rate, the IMU's when sensing and the F/T sensor's with
+        surfaces."""
         imu = self.sensing.imu.rate_hz if self.sensing.enabled else 0.0
-        return max(self.rates.control_hz, imu)
+        force_torque = self.sensing.force_torque.rate_hz if self.surfaces else 0.0
+        return max(self.rates.control_hz, imu, force_torque)
 
     def ticks_per(self, rate_hz: float) -> int:
         """Loop ticks per period of ``rate_hz`` (a divisor of the tick rate)."""
@@ -314,7 +316,15 @@ def _check_schedule(scenario: Scenario, blame: Callable[[str, str], InputError])
             check_gain_stability(sensing.estimator, sensing.gnss.rate_hz)
         except ValueError as exc:
             raise blame("sensing.estimator", f"sensing.estimator.{exc}") from exc
-    what = "control_hz and sensing.imu.rate_hz" if sensing.enabled else "control_hz"
+    nested = [rates.control_hz, sensing.force_torque.rate_hz] + ([sensing.imu.rate_hz] if sensing.enabled else [])
+    if scenario.surfaces and not all(is_integer_ratio(scenario.tick_hz, rate) for rate in nested):
+        raise blame("sensing.force_torque.rate_hz",
+                    f"sensing.force_torque.rate_hz ({sensing.force_torque.rate_hz} Hz) must divide, or be a multiple "
+                    f"of, the control rate ({rates.control_hz} Hz)"
+                    f"{f' and sensing.imu.rate_hz ({sensing.imu.rate_hz} Hz)' if sensing.enabled else ''}: every "
+                    f"rate an integer divisor of the fastest")
+    what = ", ".join(["control_hz", *(["sensing.imu.rate_hz"] if sensing.enabled else []),
+                      *(["sensing.force_torque.rate_hz"] if scenario.surfaces else [])])
     if not is_integer_ratio(rates.physics_hz, scenario.tick_hz):
         raise blame("rates", f"rates.physics_hz ({rates.physics_hz} Hz) must be an integer multiple of {what}")
     if scenario.physics_steps_per_tick > MAX_PHYSICS_STEPS_PER_TICK:

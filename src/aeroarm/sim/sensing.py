@@ -26,7 +26,7 @@ from aeroarm.estimation import EstimatorConfig, NavigationFilter
 from aeroarm.schema import Flag
 from aeroarm.seeding import rng
 from aeroarm.sensors import GNSS, IMU, Encoder, EncoderConfig, GNSSConfig, GnssFix, IMUConfig, JointVelocityFilter
-from aeroarm.sensors import JointVelocityFilterConfig
+from aeroarm.sensors import ForceTorqueConfig, JointVelocityFilterConfig
 from aeroarm.state import RobotState
 from aeroarm.world.effect import ImuSample
 
@@ -51,6 +51,8 @@ class SensingConfig(BaseModel):
     encoder: EncoderConfig = EncoderConfig()
     joint_velocity_filter: JointVelocityFilterConfig = JointVelocityFilterConfig()
     estimator: EstimatorConfig = EstimatorConfig()
+    force_torque: ForceTorqueConfig = ForceTorqueConfig()
+    """The wrist F/T sensor, simulated whenever the scenario has surfaces (whether or not ``enabled``)."""
 
 
 class SensingLoop:
