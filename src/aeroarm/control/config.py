@@ -86,11 +86,30 @@ class Posture(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     enabled: Flag | None = None
-    """null: on for ``wbc-hqp`` (in a strict hierarchy the arm's redundancy needs an owner:
-    docs/controller.md#task-priorities), off for the weighted controllers."""
+    """null: on for ``wbc-hqp`` and with ``contact`` (in a strict hierarchy, and with the tool held on a surface,
+    the arm's redundancy needs an owner: docs/controller.md#task-priorities), off otherwise."""
     weight: Real = Field(0.1, gt=0.0)
     kp: Real = Field(4.0, gt=0.0)
     kv: Real = Field(4.0, gt=0.0)
+
+
+class ContactControl(BaseModel):
+    """The whole-body QP in contact (docs/controller.md#contact): the contact force's task weights, the damping of the
+    tool's normal velocity, the friction pyramid's margin, and the PI on the F/T sensor's normal-force error."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    force_weight: Real = Field(100.0, gt=0.0)
+    """[1/N^2] of the normal force error."""
+    tangential_weight: Real = Field(1.0, gt=0.0)
+    """[1/N^2] of the tangential force (the least one among the solutions; the pyramid bounds it)."""
+    normal_damping: Real = Field(10.0, gt=0.0)
+    """k_d [1/s]: the tool's normal acceleration is -k_d times its normal velocity."""
+    friction_margin: Real = Field(0.2, ge=0.0, lt=1.0)
+    """The tangential force stays within (1 - margin) mu times the normal force."""
+    kp_force: Real = Field(0.5, ge=0.0)
+    """Proportional gain of the measured normal-force error (dimensionless)."""
+    ki_force: Real = Field(5.0, ge=0.0)
+    """[1/s] integral gain of the measured normal-force error."""
 
 
 def profile_values(name: str) -> dict[str, Any]:
@@ -101,7 +120,7 @@ def profile_values(name: str) -> dict[str, Any]:
     return parse_yaml(text) or {}
 
 
-DEFAULT_PRIORITIES = (("thrust_direction",), ("end_effector",), ("posture",), ("base_position",),
+DEFAULT_PRIORITIES = (("thrust_direction",), ("end_effector", "contact_force"), ("posture",), ("base_position",),
                       ("yaw_vector", "regularisation", "rotor_redundancy"))
 """``wbc-hqp``'s default order, strictest first (of the tasks the controller has): the thrust direction (roll and
 pitch: the attitude that keeps the vehicle up and moves it sideways); the end effector; the posture, which then
@@ -111,7 +130,7 @@ regulariser that damps it and the rotor redundancy (docs/controller.md#task-prio
 
 
 TaskName = Literal["thrust_direction", "end_effector", "base_position", "yaw_vector", "regularisation",
-                   "rotor_redundancy", "posture"]
+                   "rotor_redundancy", "posture", "contact_force"]
 
 
 def _each_task_once(levels: list[list[str]]) -> list[list[str]]:
@@ -172,6 +191,8 @@ class ControllerConfig(BaseModel):
     level_damping: Real = Field(1e-3, ge=0.0, lt=1.0)
     """``wbc-hqp``: each level is a damped least squares, this times its largest eigenvalue on the diagonal
     (docs/controller.md#singularity-robust-levels); 0: the exact lexicographic solution."""
+    contact: ContactControl | None = None
+    """The contact force task and rows (docs/controller.md#contact); null: the controller never touches a surface."""
     priorities: Priorities | None = None
     """``wbc-hqp``: the task levels, strictest first, each a list of task names (weights inside a level keep their
     meaning); null: :data:`DEFAULT_PRIORITIES`. Every task the controller has must be in one level."""

@@ -34,7 +34,9 @@ from aeroarm.control.tasks import (
     ThrustDirectionTask,
     YawVectorTask,
 )
+from aeroarm.control.limits.contact import ContactLimit, FrictionLimit
 from aeroarm.control.tasks.acceleration_limit import AccelerationLimit
+from aeroarm.control.tasks.contact_force import ContactForceTask
 from aeroarm.control.wbc import WholeBodyController
 from aeroarm.errors import InputError
 from aeroarm.model.dynamics import ControllerModel
@@ -66,7 +68,9 @@ def wbc_tasks(config: ControllerConfig, description: RobotDescription) -> list[T
     ]
     if len(description.airframe.rotors) > 4:
         tasks.append(RotorRedundancyTask(reg.weight_rotor_redundancy))
-    if config.posture.enabled or (config.posture.enabled is None and config.type == "wbc-hqp"):
+    if config.contact is not None:
+        tasks.append(ContactForceTask(config.contact.force_weight, config.contact.tangential_weight))
+    if config.posture.enabled or (config.posture.enabled is None and (config.type == "wbc-hqp" or config.contact)):
         p = config.posture
         tasks.append(PostureTask(description.airframe.home_posture.copy(), p.kp, p.kv, p.weight))
     return tasks
@@ -84,6 +88,8 @@ def wbc_limits(config: ControllerConfig, description: RobotDescription, dt: floa
             JointPositionLimit(description.q_min, description.q_max, dt, rows.braking_acceleration,
                                margin=rows.margin_rad, barrier_gain=rows.barrier_gain),
         ]
+    if config.contact is not None:
+        limits += [ContactLimit(config.contact.normal_damping), FrictionLimit(config.contact.friction_margin)]
     return limits
 
 

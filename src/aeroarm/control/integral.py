@@ -29,6 +29,18 @@ class IntegralAction:
         """nu_r := nu (at start or on a controller switch only)."""
         self.reference_velocity = nu.copy()
 
+    def release_along(self, nu: Vector, mass: Matrix, constraint: Matrix) -> None:
+        """Remove the velocity error along constrained directions (rows J of ``constraint`` over nu: the tool point's
+        velocity in contact), dynamically consistent: nu_r -= M^-1 J^T (J M^-1 J^T)^-1 J (nu_r - nu). Along them
+        motion cannot correct an error, so an integral there would only press on the surface with a force the force
+        loop does not know; after the removal a M s has no share in the constraint force (docs/controller.md#contact).
+        """
+        if self.reference_velocity is None:
+            self.reset(nu)
+        through = np.linalg.solve(mass, constraint.T)  # M^-1 J^T (M symmetric)
+        error = constraint @ (self.reference_velocity - nu)
+        self.reference_velocity = self.reference_velocity - through @ np.linalg.solve(constraint @ through, error)
+
     def force(self, nu: Vector, mass: Matrix, coriolis: Matrix) -> tuple[Vector, Vector]:
         """(s, L s) at the current state, with s saturated so that |L s| <= force_limit."""
         if self.reference_velocity is None:

@@ -5,6 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import numpy as np
+
+from aeroarm.control.contact import ContactSample, tool_jacobian
 from aeroarm.control.controller import ActuatorLimits
 from aeroarm.control.limits.thrust import rotor_thrust_map
 from aeroarm.control.limits.wrench import AffineForce
@@ -21,9 +24,11 @@ class StepInputs:
     reference sample, and the actuators as the controller knows them (their allocation with the known rotor
     efficiencies). Frames and units as in :mod:`aeroarm.conventions`.
 
-    The QP's decision vector is x = [nu_dot; lambda]: lambda (``n_redundant`` = N - 4 entries, none on a
+    The QP's decision vector is x = [nu_dot; lambda; f_c]: lambda (``n_redundant`` = N - 4 entries, none on a
     quadrotor) moves the rotor thrusts along the allocation's null space (docs/controller.md#redundant-rotors);
-    tasks and limits that do not involve it return rows over nu_dot only."""
+    f_c (``n_contact`` = 3 entries in contact, none otherwise) is the force the surface applies to the tool, world
+    frame (:mod:`aeroarm.control.contact`); then u = M nu_dot + h - J_c^T f_c. Tasks and limits that do not
+    involve the trailing entries return rows over the leading ones only."""
 
     state: RobotState
     terms: ModelTerms
@@ -33,6 +38,8 @@ class StepInputs:
     integral_force: Vector
     """L s [world force (N); base torque (N m); joint torques (N m)], part of ``force.bias``; zero without the
     integral."""
+    contact: ContactSample | None = None
+    """The contact this step is in, or None (free motion)."""
 
     @cached_property
     def thrust_map(self) -> Matrix:
@@ -42,3 +49,30 @@ class StepInputs:
     @property
     def n_redundant(self) -> int:
         return self.actuators.allocation.null_space.shape[1]
+
+    @property
+    def n_contact(self) -> int:
+        return 0 if self.contact is None else 3
+
+    @property
+    def contact_offset(self) -> int:
+        """Where f_c starts in x."""
+        return self.state.nu.size + self.n_redundant
+
+    @cached_property
+    def tool(self) -> tuple[Matrix, Vector]:
+        """(J_c, drift) of the tool point, world (:func:`~aeroarm.control.contact.tool_jacobian`)."""
+        return tool_jacobian(self.state, self.terms)
+
+    def force_rows(self, selector: Matrix, null: Matrix | None = None) -> tuple[Matrix, Vector]:
+        """(A, b) with ``selector @ u = A x + b`` over nu_dot, then the lambda columns ``null`` (what they add to the
+        selected quantity: the rotor thrusts' null space; zeros when not given), then in contact f_c's."""
+        a, b = self.force.rows(selector)
+        blocks = [a]
+        if null is not None:
+            blocks.append(null)
+        elif self.contact is not None and self.n_redundant:
+            blocks.append(np.zeros((a.shape[0], self.n_redundant)))
+        if self.contact is not None:
+            blocks.append(-selector @ self.tool[0].T)
+        return (np.hstack(blocks) if len(blocks) > 1 else a), b

@@ -20,6 +20,7 @@ import numpy as np
 from aeroarm.control.controller import ActuatorLimits, CLIPPED_COLUMNS, Command, Conditions
 from aeroarm.control.hierarchy import CascadeSolver, Level, LevelResult
 from aeroarm.control.integral import IntegralAction
+from aeroarm.control.contact import ContactSample, tool_jacobian
 from aeroarm.control.joint_observer import JointTorqueObserver
 from aeroarm.control.limits.limit import Limit
 from aeroarm.control.limits.wrench import AffineForce
@@ -65,6 +66,9 @@ class WholeBodyController:
         self.dt = dt
         self.clip = clip
         self.observer = observer
+        self.contact: ContactSample | None = None
+        self._touches = any(limit.name == "contact" for limit in self.limits)
+        """The contact of the next steps (:meth:`engage`); None in free motion."""
         self.priorities = None if priorities is None else tuple(tuple(level) for level in priorities)
         """The task levels of a strict hierarchy (``wbc-hqp``), strictest first; None: one weighted objective."""
         self.cascade = None if priorities is None else CascadeSolver(solver.name, level_damping)
@@ -100,6 +104,9 @@ class WholeBodyController:
                for task in self.tasks},
             **({} if self.observer is None else {
                 "external_joint_torque": "the joint-torque observer's estimate of the external joint torques [N m]"}),
+            **({} if not self._touches else {
+                "contact_force_qp": "the contact force the QP planned, f_c: the surface on the tool, world [N] (zero "
+                                    "in free motion)"}),
             **({} if self.priorities is None else {
                 "hqp_residual": "each priority level's weighted residual norm at the solution (levels: the "
                                 "hqp_levels attribute)",
@@ -114,6 +121,11 @@ class WholeBodyController:
         if self.observer is not None:
             self.observer.reset()
 
+    def engage(self, contact: ContactSample | None) -> None:
+        """The contact the next steps are in (its force target and friction), or None: free motion
+        (docs/controller.md#contact)."""
+        self.contact = contact
+
     def inform(self, conditions: Conditions) -> None:
         """Allocate with the known rotor efficiencies; model the known payload."""
         self.actuators = conditions.actuators(self.nominal_actuators)
@@ -127,13 +139,15 @@ class WholeBodyController:
         bias = terms.coriolis @ state.nu + terms.gravity
         s = integral_force = np.zeros_like(state.nu)
         if self.integral is not None:
+            if self.contact is not None:  # no integral along the tool's constrained motion
+                self.integral.release_along(state.nu, terms.mass, tool_jacobian(state, terms)[0])
             s, integral_force = self.integral.force(state.nu, terms.mass, terms.coriolis)
             bias = bias + integral_force
         if self.observer is not None:  # bias is this step's own array
             self.observer.update(state.nu, terms)
             bias -= self.observer.generalised_force(terms, state.rotation)
         inputs = StepInputs(state, terms, AffineForce(terms.mass, bias, state.rotation), ref, self.actuators,
-                            integral_force)
+                            integral_force, self.contact)
         tasks = tuple(task.objective(inputs) for task in self.tasks)
         problem = QPProblem.assemble(
             [(term.hessian, term.gradient) for term in tasks],
@@ -153,6 +167,8 @@ class WholeBodyController:
             nv = state.nu.size
             nu_dot_r = solution.x[:nv]
             u = terms.mass @ nu_dot_r + force.bias
+            if built.inputs.contact is not None:  # the dynamics the rows saw: M nu_dot + h = u + J_c^T f_c
+                u = u - built.inputs.tool[0].T @ solution.x[built.inputs.contact_offset:]
             thrusts = built.inputs.thrust_map @ u
             if built.inputs.n_redundant:
                 thrusts = thrusts + allocation.null_space @ solution.x[nv:]
@@ -172,6 +188,9 @@ class WholeBodyController:
             active = np.zeros(len(problem.ineq_names), dtype=bool)
             if self.integral is not None:
                 self.integral.reset(state.nu)
+        contact_force = np.zeros(3)
+        if solution.x is not None and built.inputs.contact is not None:
+            contact_force = solution.x[built.inputs.contact_offset:].copy()
         if self.integral is not None:
             self.integral.integrate(nu_dot_r, self.dt)
         if self.observer is not None:
@@ -191,6 +210,7 @@ class WholeBodyController:
                for name in self._inequalities},
             **{f"task_error_{term.name}": term.error for term in built.tasks if term.error is not None},
             **({} if self.observer is None else {"external_joint_torque": self.observer.estimate.copy()}),
+            **({} if not self._touches else {"contact_force_qp": contact_force}),
             **({} if self.priorities is None else _level_diagnostics(levels, len(self.priorities))),
         }
         return Command(command.thrusts, command.joint_torques, command.generalised_force, diagnostics)

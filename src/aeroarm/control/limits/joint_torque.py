@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from aeroarm.control.limits.wrench import box_rows
 from aeroarm.conventions import JOINTS, Matrix, Vector
 
@@ -23,5 +25,8 @@ class JointTorqueLimit:
 
     def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
         force = inputs.force  # S_M u = M[JOINTS] nu_dot + h[JOINTS] (S_M selects rows)
-        a, b = force.mass[JOINTS], force.bias[JOINTS]
+        if inputs.contact is None:
+            a, b = force.mass[JOINTS], force.bias[JOINTS]
+        else:
+            a, b = inputs.force_rows(np.eye(force.bias.size)[JOINTS])
         return box_rows(a, b, -self.torque_max, self.torque_max)

@@ -39,7 +39,5 @@ class ThrustLimit:
     def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
         actuators = inputs.actuators
         allocation = actuators.allocation
-        a, b = inputs.force.rows(inputs.thrust_map)
-        if inputs.n_redundant:
-            a = np.hstack([a, allocation.null_space])
+        a, b = inputs.force_rows(inputs.thrust_map, allocation.null_space if inputs.n_redundant else None)
         return box_rows(a, b, actuators.thrust_min, actuators.thrust_max)

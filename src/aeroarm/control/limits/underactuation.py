@@ -25,5 +25,5 @@ class UnderactuationLimit:
         force = inputs.force
         select = np.zeros((2, force.bias.size))
         select[:, BASE_LINEAR] = force.rotation.T[0:2]
-        a, b = force.rows(select)
+        a, b = inputs.force_rows(select)
         return a, -b

@@ -1,4 +1,5 @@
-"""End-effector position in the base frame: X = p_E^B, J = [0 0 J_E^B], drift Jdot_E^B qdot (paper eq. joints_qp)."""
+"""End-effector position in the base frame: X = p_E^B, J = [0 0 J_E^B], drift Jdot_E^B qdot (paper eq. joints_qp).
+In contact it has no objective: the contact rows move the tool (docs/controller.md#contact)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aeroarm.control.step_inputs import StepInputs
-from aeroarm.control.tasks.rows import RowTask, TaskRows, pd_target
+from aeroarm.control.tasks.rows import RowTask, TaskObjective, TaskRows, pd_target
 from aeroarm.conventions import JOINTS, Vector
 
 
@@ -19,6 +20,12 @@ class EndEffectorTask(RowTask):
     kv: Vector
     weight: Vector
     name: str = "end_effector"
+
+    def objective(self, inputs: StepInputs) -> TaskObjective:
+        if inputs.contact is not None:  # the contact rows move the tool (held on the surface, or along its path)
+            return TaskObjective(self.name, np.zeros((0, 0)), np.zeros(0),
+                                 inputs.reference.ee_pos - inputs.terms.ee_position_base)
+        return self.rows(inputs).objective()
 
     def rows(self, inputs: StepInputs) -> TaskRows:
         state, terms, ref = inputs.state, inputs.terms, inputs.reference

@@ -6,6 +6,8 @@ S(e3), which pick columns, are taken as those columns: the same numbers.)
 With ``integral_tilt`` the integral's world force (L s)_lin joins the desired base force, X_t,d ∝ pddot* + g e3 +
 (L s)_lin / m (m = M[0, 0], the whole robot's mass): the integral can then tilt the thrust against a horizontal
 disturbance (wind, a push) it otherwise cannot reach through the underactuation (docs/controller.md#integral-tilt).
+In contact the planned contact force f_c = f* n leaves it likewise, X_t,d ∝ pddot* + g e3 - f* n / m: pressing on a
+wall sideways needs the tilt tan(theta) = f* / (m g) (docs/controller.md#contact).
 """
 
 from __future__ import annotations
@@ -55,6 +57,9 @@ class ThrustDirectionTask(RowTask):
         target = self.base.target(inputs)
         if self.integral_tilt:
             target = self.base.limit.limited(target + inputs.integral_force[BASE_LINEAR] / inputs.terms.mass[0, 0])
+        if inputs.contact is not None:  # the thrust also holds the planned contact force: m pddot = T + f_c - m g
+            contact = inputs.contact
+            target = self.base.limit.limited(target - contact.force * contact.normal / inputs.terms.mass[0, 0])
         direction_d = desired_thrust_direction(target, self.min_norm)
         state = inputs.state
         r = state.rotation
