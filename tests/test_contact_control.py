@@ -63,7 +63,7 @@ def press(force: float, seconds: float = 8.0, profile: str = "paper", kind: str 
 
 
 @pytest.mark.parametrize(("force", "profile", "kind"), [(1.0, "paper", "wbc-qp"), (3.0, "paper", "wbc-qp"),
-                                                      (3.0, "tuned", "wbc-qp"), (3.0, "tuned", "wbc-hqp")])
+                                                      (3.0, "tuned", "wbc-qp"), (3.0, "paper", "wbc-hqp")])
 def test_planned_measured_and_set_force_agree_and_the_vehicle_tilts_for_it(force, profile, kind) -> None:
     measured, planned, tilt, weight, lateral, friction = press(force, profile=profile, kind=kind)
     held = slice(len(measured) * 3 // 4, None)  # the last 2 s

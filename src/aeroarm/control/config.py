@@ -106,9 +106,9 @@ class ContactControl(BaseModel):
     """k_d [1/s]: the tool's normal acceleration is -k_d times its normal velocity."""
     friction_margin: Real = Field(0.2, ge=0.0, lt=1.0)
     """The tangential force stays within (1 - margin) mu times the normal force."""
-    kp_force: Real = Field(0.5, ge=0.0)
+    kp_force: Real = Field(0.2, ge=0.0)
     """Proportional gain of the measured normal-force error (dimensionless)."""
-    ki_force: Real = Field(5.0, ge=0.0)
+    ki_force: Real = Field(10.0, ge=0.0)
     """[1/s] integral gain of the measured normal-force error."""
 
 

@@ -43,6 +43,8 @@ class HealthConfig(BaseModel):
     lost_ee_error_m: Real = Field(0.15, gt=0.0)
     lost_yaw_error_rad: Real = Field(1.0, gt=0.0)
     lost_after_s: Real = Field(1.0, gt=0.0)
+    contact_lost_after_s: Real = Field(0.5, gt=0.0)
+    """A contact loss (docs/contact.md) lasting longer than this ends the run ``lost``."""
     warn_base_error_m: Real = Field(0.15, gt=0.0)
     warn_ee_error_m: Real = Field(0.05, gt=0.0)
     warn_yaw_error_rad: Real = Field(0.75, gt=0.0)

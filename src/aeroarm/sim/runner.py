@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from aeroarm.control.contact_phases import ContactPhases
 from aeroarm.control.controller import Conditions, Controller
 from aeroarm.control.factory import make_controller
 from aeroarm.conventions import Vector, rot_z
@@ -152,6 +153,13 @@ def _robot_key(scenario: Scenario) -> str:
                        scenario.integrator])
 
 
+PHASE_COLUMNS = {
+    "contact_phase": "the contact plan's phase: 0 free, 1 approach, 2 contact, 3 release (docs/contact.md)",
+    "contact_force_set": "the set normal force [N] (0 outside contact)",
+    "contact_force_target": "the normal force the QP was told to apply after the force PI [N] (0 outside contact)",
+    "contact_force_measured": "the wrist F/T sensor's normal force n . f (world) the phases saw [N]",
+}
+"""Logged per control step when the scenario has a contact plan."""
 CONTACT_COLUMNS = {
     "contact_wrench_tool": "the wrench the surfaces apply to the tool [force (N); torque (N m)] at the tool tip's "
                            "centre, end-effector frame (the wrist F/T sensor's true reading)",
@@ -245,10 +253,14 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     kind = scenario.controller.type if controller is None else "custom"
     if controller is None:
         controller = make_controller(scenario.controller, ControllerModel(setup.model), scenario.control_period)
+    if scenario.contact is not None and not hasattr(controller, "engage"):
+        raise InputError(f"contact: the controller {controller.name!r} has no contact mode (no engage method)")
     steps = StepLog(log_path, expected_steps=int(round(scenario.duration_s * scenario.rates.control_hz)) + 1)
     steps.attrs.update(config_yaml=scenario_yaml(scenario), seed=scenario.seed, controller=controller.name)
     if scenario.surfaces:
         steps.descriptions.update(CONTACT_COLUMNS)
+    if scenario.contact is not None:
+        steps.descriptions.update(PHASE_COLUMNS)
     steps.descriptions.update({**STEP_COLUMNS, **getattr(controller, "columns", {}), **world.described,
                                **(ESTIMATE_COLUMNS if scenario.sensing.enabled else {})})
     log = RunLog(steps, controller.name, kind)
@@ -296,6 +308,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
     wrist = ForceTorqueSensor(scenario.sensing.force_torque, rng(scenario.seed, "force_torque")) \
         if scenario.surfaces else None
     wrist_every = scenario.ticks_per(scenario.sensing.force_torque.rate_hz) if wrist is not None else 0
+    phases = contact_phases(scenario, setup)
     n_ticks = int(round(scenario.duration_s * scenario.tick_hz))
     per_tick = scenario.physics_steps_per_tick
     reference = SampledReference(setup.reference, scenario.tick_hz, control_every, n_ticks // control_every)
@@ -317,6 +330,15 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             if k == 0:
                 controller.reset(seen)
             ref = reference.sample(k // control_every)
+            if phases is not None:
+                measured = 0.0 if wrist.reading is None else float(
+                    phases.normal @ (truth.ee_rotation @ wrist.reading[:3]))
+                contact, ref = phases.step(t, seen, truth.ee_position, measured, ref)
+                controller.engage(contact)
+                stuck = contact_stuck(phases, scenario, t)
+                if stuck is not None:
+                    log.status, log.cause = RunStatus.LOST, f"t = {t:.3f} s: {stuck}"
+                    return
             tick = time.perf_counter()
             try:
                 if world.effects:
@@ -332,6 +354,9 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             row = step_columns(t, truth, ref, command)
             if scenario.surfaces:
                 row["contact_wrench_tool"], row["contact_wrench_measured"] = plant.tool_wrench(), wrist.reading
+            if phases is not None:
+                row |= {"contact_phase": int(phases.phase), "contact_force_set": phases.set_force,
+                        "contact_force_target": phases.target_force, "contact_force_measured": measured}
             if sensing is not None:
                 row |= estimate_columns(estimate, sensing)
             if world.effects:
@@ -363,6 +388,32 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             return
         if progress is not None:
             progress(truth.time)
+
+
+def contact_phases(scenario: Scenario, setup: Setup) -> ContactPhases | None:
+    """The phases of the scenario's contact plan, with the surface's normal and friction as the controller believes
+    them (the scenario's pose; the plan's friction or the surface's); None without a plan."""
+    plan = scenario.contact
+    if plan is None:
+        return None
+    surface = scenario.surfaces[plan.surface]
+    normal = np.array(surface.normal_towards(tuple(setup.initial.position)))
+    gains = scenario.controller.contact
+    return ContactPhases(plan, normal, surface.friction if plan.friction is None else plan.friction,
+                         scenario.control_period, gains.kp_force, gains.ki_force)
+
+
+def contact_stuck(phases: ContactPhases, scenario: Scenario, t: float) -> str | None:
+    """Why the contact plan cannot go on at ``t`` [s] (an approach that touches nothing, a contact lost too long), or
+    None."""
+    plan = scenario.contact
+    if phases.approaching_for(t) > plan.approach_timeout_s:
+        return (f"contact: the approach of surfaces.{plan.surface} touched nothing within {plan.approach_timeout_s} s "
+                f"(since t = {t - phases.approaching_for(t):.3f} s)")
+    if phases.lost_for(t) > scenario.health.contact_lost_after_s:
+        return (f"contact: lost for {scenario.health.contact_lost_after_s} s since t = {phases.lost_since:.3f} s "
+                f"(measured normal force below {plan.lost_n} N)")
+    return None
 
 
 def tracking_errors(truth: PlantState, ref: TaskSample) -> tuple[float, float, float]:

@@ -10,11 +10,13 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
-from aeroarm.control.config import ControllerConfig
+from aeroarm.control.config import ContactControl, ControllerConfig
 from aeroarm.control.spec import ControllerSpec
 from aeroarm.errors import InputError, validation_field, validation_message
 from aeroarm.estimation import check_gain_stability
+from aeroarm.reference.contact_plan import ContactPlan
 from aeroarm.reference.quintic import QuinticTrajectory
 from aeroarm.reference.tasks import TaskReference, YawTrajectory
 from aeroarm.robot.loader import BUNDLED_ROBOTS
@@ -27,7 +29,7 @@ from aeroarm.world.disturbances import Disturbance
 from aeroarm.world.surfaces import Surface
 
 BUNDLED = ("s1-setpoint", "s2-tracking", "s3-sensing", "s4-limits", "s5-wind", "s6-rotor-fault", "s7-payload",
-           "s8-gnss-outage", "s9-hex-rotor-loss", "s10-saturation")
+           "s8-gnss-outage", "s9-hex-rotor-loss", "s10-saturation", "s11-wall-push")
 
 
 
@@ -185,6 +187,26 @@ class Scenario(BaseModel):
     """Wind, rotor faults, payloads, pushes and sensor faults, each with its window (:mod:`aeroarm.world`)."""
     surfaces: list[Surface] = Field([], max_length=100)
     """Planes and boxes the tool may touch (:mod:`aeroarm.world.surfaces`); none: free flight, contacts off."""
+    contact: ContactPlan | None = None
+    """When and how the tool touches one of the ``surfaces`` (:mod:`aeroarm.reference.contact_plan`)."""
+
+    @model_validator(mode="after")
+    def _contact_needs_its_surface_and_controller(self):
+        if self.contact is None:
+            return self
+        if self.contact.surface >= len(self.surfaces):
+            raise ValidationError.from_exception_data("contact", [InitErrorDetails(
+                type=PydanticCustomError("no_surface", "there is no surface {k} (surfaces has {n})",
+                                         {"k": self.contact.surface, "n": len(self.surfaces)}),
+                loc=("contact", "surface"), input=self.contact.surface)])
+        if not isinstance(self.controller, ControllerConfig):
+            raise ValidationError.from_exception_data("contact", [InitErrorDetails(
+                type=PydanticCustomError("no_contact_mode", "controller.type {type} has no contact mode (wbc-qp, "
+                                         "wbc-hqp and wbc-unconstrained have)", {"type": self.controller.type}),
+                loc=("controller", "type"), input=self.controller.type)])
+        if self.controller.contact is None:
+            self.controller = self.controller.model_copy(update={"contact": ContactControl()})
+        return self
 
     @property
     def control_period(self) -> float:

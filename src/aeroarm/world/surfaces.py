@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from aeroarm.conventions import rpy_to_matrix
 from aeroarm.schema import PositiveVec3, Real
 
 SURFACE_SOLREF: tuple[float, float] = (0.005, 1.0)
@@ -35,6 +37,16 @@ class Surface(BaseModel):
     """Coulomb coefficient mu of the tool sliding on it (the robot's shapes have none of their own)."""
     solref: tuple[Real, Real] = SURFACE_SOLREF
     solimp: tuple[Real, Real, Real, Real, Real] = SURFACE_SOLIMP
+
+    def normal_towards(self, point: tuple[float, float, float]) -> tuple[float, float, float]:
+        """The unit normal (world) of the face that looks at ``point`` [m, world]: a plane's +z axis, or the box
+        face axis closest to the direction from its centre to the point."""
+        rotation = rpy_to_matrix(self.rpy)
+        if self.type == "plane":
+            return tuple(float(v) for v in rotation[:, 2])
+        direction = rotation.T @ (np.asarray(point, dtype=float) - np.asarray(self.position, dtype=float))
+        axis = int(np.argmax(np.abs(direction) / np.asarray(self.size)))
+        return tuple(float(v) for v in np.sign(direction[axis]) * rotation[:, axis])
 
     @field_validator("solref")
     @classmethod
