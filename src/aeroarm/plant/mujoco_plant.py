@@ -121,6 +121,11 @@ def build_spec(description: RobotDescription, timestep: float, integrator: str, 
     bodies[description.end_effector].add_site(name=EE_SITE)
     if surfaces:
         spec.option.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        # MuJoCo's friction is a soft constraint: under a steady tangential load a stuck tool creeps (s11's tool 34 mm
+        # up the wall in 12 s at 0.1-0.3 N with the defaults; elliptic cones with impratio 10 / 30 / 100: 5.0 / 1.7 /
+        # 1.6 mm), docs/disturbances.md#surfaces.
+        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        spec.option.impratio = FRICTION_IMPRATIO
         _add_collision_shapes(description, bodies)
         for k, surface in enumerate(surfaces):
             _add_surface(spec.worldbody, k, surface)
@@ -161,6 +166,10 @@ def _shape(body: mujoco.MjsBody, name: str, kind: mujoco.mjtGeom, size: Sequence
     """A massless robot collision shape: touches surfaces only, no friction of its own (the surface's applies)."""
     body.add_geom(name=name, type=kind, size=list(size), contype=CONTACT_BIT, conaffinity=0, condim=3,
                   friction=[0.0, 0.0, 0.0], mass=0.0, group=3, rgba=[0.8, 0.8, 0.8, 0.3], **placement)
+
+
+FRICTION_IMPRATIO: float = 30.0
+"""MuJoCo's ratio of the frictional to the normal constraint impedance with surfaces (MuJoCo's default: 1)."""
 
 
 def _add_collision_shapes(description: RobotDescription, bodies: dict[str, mujoco.MjsBody]) -> None:

@@ -145,8 +145,50 @@ def _metrics(scenario: Scenario, robot: RobotDescription, log: RunLog) -> dict:
                                                       finished=log.status == "ok")
     if "hqp_residual" in a:
         metrics["hqp"] = hierarchy_metrics(a, log.attrs["hqp_levels"])
+    if "contact_phase" in a:
+        metrics["contact"] = contact_metrics(scenario, a)
     metrics["warnings"] = run_warnings(scenario, robot, metrics, a, errors)
     return metrics
+
+
+IMPACT_WINDOW_S = 0.2
+"""The impact peak is the largest normal force within this time of the touch [s]."""
+
+
+def contact_metrics(scenario: Scenario, a: Mapping[str, np.ndarray]) -> dict:
+    """The ``contact`` section (:class:`~aeroarm.sim.records.ContactMetrics`) from the logged phases and forces."""
+    t, phase = a["time"], a["contact_phase"]
+    measured, set_force = a["contact_force_measured"], a["contact_force_set"]
+    touching = phase == 2
+    first = np.flatnonzero(touching)
+    touched = float(t[first[0]]) if first.size else None
+    released = np.flatnonzero(phase == 3)
+    released_at = float(t[released[0]]) if released.size else None
+    after_touch = (t >= touched) & (t < (np.inf if released_at is None else released_at)) if touched is not None \
+        else np.zeros_like(touching)
+    hold = touching & (t >= (touched or 0.0) + scenario.contact.ramp_s)
+    error = measured[hold] - set_force[hold]
+    tool = a["base_position"] + np.einsum("tij,tj->ti", a["rotation"], a["ee_position_base"])
+    normal = np.array(scenario.surfaces[scenario.contact.surface].normal_towards(tuple(a["base_position"][0])))
+    in_plane = tool[touching] - np.outer(tool[touching] @ normal, normal)
+    true = a["contact_force_true"][touching]
+    true_normal = true @ normal
+    pressing = true_normal > 0.0
+    tangential = np.linalg.norm(true - np.outer(true_normal, normal), axis=1)
+    return {
+        "touched_at_s": touched,
+        "released_at_s": released_at,
+        "force_rmse_n": float(np.sqrt(np.mean(error**2))) if error.size else None,
+        "force_mean_error_n": float(error.mean()) if error.size else None,
+        "peak_force_n": float(measured[touching].max()) if touching.any() else None,
+        "impact_peak_n": float(measured[touching & (t <= (touched or 0.0) + IMPACT_WINDOW_S)].max())
+        if touching.any() else None,
+        "losses": int(np.count_nonzero((phase[1:] == 1) & (phase[:-1] == 2))),
+        "lost_time_s": float(np.count_nonzero(after_touch & (phase == 1)) * scenario.control_period),
+        "slip_m": float(np.linalg.norm(in_plane - in_plane[0], axis=1).max()) if touching.any() else None,
+        "peak_tangential_ratio": float((tangential[pressing] / true_normal[pressing]).max()) if pressing.any()
+        else None,
+    }
 
 
 def disturbance_metrics(scenario: Scenario, time: np.ndarray, base_error: np.ndarray, ee_error: np.ndarray,

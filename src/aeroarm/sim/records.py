@@ -154,6 +154,26 @@ class WindowMetrics(Record):
 
 
 @dataclass(frozen=True, eq=False)
+class ContactMetrics(Record):
+    """How the contact plan went (docs/contact.md#metrics): forces [N] measured by the wrist sensor against the set
+    force, over the hold (after the ramp) unless named otherwise; times [s]; the tool's slip [m] along the surface
+    during contact and the largest tangential over normal true force."""
+
+    touched_at_s: float | None
+    released_at_s: float | None
+    force_rmse_n: float | None
+    force_mean_error_n: float | None
+    peak_force_n: float | None
+    """The largest measured normal force in contact (the impact included)."""
+    impact_peak_n: float | None
+    """The largest measured normal force in the first 0.2 s after the touch."""
+    losses: int
+    lost_time_s: float
+    slip_m: float | None
+    peak_tangential_ratio: float | None
+
+
+@dataclass(frozen=True, eq=False)
 class RunMetrics(Record):
     """The metrics of one run (keys in the README and docs/simulation.md#metrics)."""
 
@@ -184,6 +204,7 @@ class RunMetrics(Record):
     estimation: EstimationMetrics | None = field(default=None, metadata=OMIT_NONE)
     disturbances: list[WindowMetrics] | None = field(default=None, metadata=OMIT_NONE)
     hqp: HierarchyMetrics | None = field(default=None, metadata=OMIT_NONE)
+    contact: ContactMetrics | None = field(default=None, metadata=OMIT_NONE)
     warnings: list[str] = field(default_factory=list)
 
     @classmethod
@@ -202,6 +223,7 @@ class RunMetrics(Record):
             "estimation": section(EstimationMetrics, data.get("estimation")),
             "disturbances": None if data.get("disturbances") is None else
             [WindowMetrics(**window) for window in data["disturbances"]],
+            "contact": section(ContactMetrics, data.get("contact")),
             "hqp": None if data.get("hqp") is None else
             HierarchyMetrics({name: LevelMetrics(**level) for name, level in data["hqp"]["levels"].items()}),
         })

@@ -158,6 +158,7 @@ PHASE_COLUMNS = {
     "contact_force_set": "the set normal force [N] (0 outside contact)",
     "contact_force_target": "the normal force the QP was told to apply after the force PI [N] (0 outside contact)",
     "contact_force_measured": "the wrist F/T sensor's normal force n . f (world) the phases saw [N]",
+    "contact_force_true": "the force the surfaces apply to the tool, world [N] (MuJoCo's, the sensor's true reading)",
 }
 """Logged per control step when the scenario has a contact plan."""
 CONTACT_COLUMNS = {
@@ -234,6 +235,8 @@ def build(scenario: Scenario, log_in_memory: bool = False, cache: BuildCache | N
         if touching is not None:
             raise InputError(f"surfaces.{touching[1]}: {touching[0]} touches it at the start (initial state); only the "
                              "tool may touch a surface")
+    if scenario.contact is not None:
+        check_contact_force(scenario, truth)
     setup = Setup(truth, model, reference, state, static_hover_command(robot.arm, state))
     footprint = Footprint.of(scenario, cache.row_bytes(scenario, setup), log_in_memory)
     check_memory(footprint)
@@ -356,7 +359,8 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
                 row["contact_wrench_tool"], row["contact_wrench_measured"] = plant.tool_wrench(), wrist.reading
             if phases is not None:
                 row |= {"contact_phase": int(phases.phase), "contact_force_set": phases.set_force,
-                        "contact_force_target": phases.target_force, "contact_force_measured": measured}
+                        "contact_force_target": phases.target_force, "contact_force_measured": measured,
+                        "contact_force_true": truth.ee_rotation @ row["contact_wrench_tool"][:3]}
             if sensing is not None:
                 row |= estimate_columns(estimate, sensing)
             if world.effects:
@@ -388,6 +392,30 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
             return
         if progress is not None:
             progress(truth.time)
+
+
+CONTACT_TILT_SHARE = 0.75
+"""Pre-flight: the tilt a contact force needs may be at most this share of ``controller.max_tilt_rad``."""
+
+
+def check_contact_force(scenario: Scenario, robot: RobotDescription) -> None:
+    """Pre-flight: the plan's force f on its surface (normal n) needs the thrust T = m g e3 - f n; its tilt must stay
+    within CONTACT_TILT_SHARE of the controller's largest and |T| within the rotors' total thrust less the hover
+    margin. An :class:`InputError` naming ``contact.force`` otherwise."""
+    plan = scenario.contact
+    surface = scenario.surfaces[plan.surface]
+    normal = np.array(surface.normal_towards(tuple(scenario.initial.base_position)))
+    thrust = robot.weight * np.array([0.0, 0.0, 1.0]) - plan.force * normal
+    tilt = math.atan2(math.hypot(thrust[0], thrust[1]), thrust[2])
+    allowed = CONTACT_TILT_SHARE * scenario.controller.max_tilt_rad
+    if not tilt <= allowed:
+        raise InputError(f"contact.force: {plan.force} N on surfaces.{plan.surface} needs a tilt of "
+                         f"{math.degrees(tilt):.1f} deg; at most {math.degrees(allowed):.1f} deg "
+                         f"({CONTACT_TILT_SHARE:.0%} of controller.max_tilt_rad) leaves the base room to move")
+    capacity = (1.0 - scenario.health.hover_margin) * robot.airframe.thrust_max * len(robot.airframe.rotors)
+    if not float(np.linalg.norm(thrust)) <= capacity:
+        raise InputError(f"contact.force: {plan.force} N on surfaces.{plan.surface} needs {np.linalg.norm(thrust):.1f} "
+                         f"N of thrust; the rotors give {capacity:.1f} N within the hover margin")
 
 
 def contact_phases(scenario: Scenario, setup: Setup) -> ContactPhases | None:

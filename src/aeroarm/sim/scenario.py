@@ -201,8 +201,8 @@ class Scenario(BaseModel):
                 loc=("contact", "surface"), input=self.contact.surface)])
         if not isinstance(self.controller, ControllerConfig):
             raise ValidationError.from_exception_data("contact", [InitErrorDetails(
-                type=PydanticCustomError("no_contact_mode", "controller.type {type} has no contact mode (wbc-qp, "
-                                         "wbc-hqp and wbc-unconstrained have)", {"type": self.controller.type}),
+                type=PydanticCustomError("no_contact_mode", "{type} has no contact mode yet (wbc-qp, wbc-hqp "
+                                         "and wbc-unconstrained have)", {"type": self.controller.type}),
                 loc=("controller", "type"), input=self.controller.type)])
         if self.controller.contact is None:
             self.controller = self.controller.model_copy(update={"contact": ContactControl()})
