@@ -52,7 +52,7 @@ def test_s11_pushes_the_wall_and_holds_the_set_force() -> None:
     metrics = compute_metrics(scenario, setup.truth, log)
     assert log.status == "ok", log.cause
     contact = metrics.contact
-    assert 3.0 < contact.touched_at_s < 4.5 and contact.released_at_s == pytest.approx(contact.touched_at_s + 12.0)
+    assert 3.0 < contact.touched_at_s < 4.5 and contact.released_at_s == pytest.approx(contact.touched_at_s + 14.0)
     assert abs(contact.force_mean_error_n) <= 0.1 and contact.force_rmse_n <= 0.3
     assert contact.losses == 0 and contact.peak_force_n <= 2.0 * scenario.contact.force
     phase = log.read(["contact_phase"])["contact_phase"]

@@ -5,8 +5,10 @@ the retreat, from the time and the wrist F/T sensor's normal force.
 The approach and the retreat move the tool's target in the world along the surface normal n at the plan's speed,
 from where the tool was when the phase began; the base-frame target the end-effector task tracks is
 ``R^T (p_target - p_B)`` at the state the controller sees. In contact the tool is held where it touched (the
-controller's contact rows) and the set force is ``detect_n + (force - detect_n) min(1, (t - t_touch) / ramp_s)``,
-turned into the QP's target by :class:`~aeroarm.control.contact.ForceFeedback`.
+controller's contact rows; the reference logged and watched by the health checks is that point) and the set force is ``detect_n + (force - detect_n) r``, r rising from 0 to 1 over
+``ramp_s`` after the touch, 1 for ``hold_s``, back to 0 over ``ramp_s`` before the release (letting go of 3 N at
+once leaves the tilted vehicle falling towards the surface), turned into the QP's target by
+:class:`~aeroarm.control.contact.ForceFeedback`.
 """
 
 from __future__ import annotations
@@ -72,7 +74,7 @@ class ContactPhases:
                 self.losses += 1
                 self.lost_since = t
                 self._enter(Phase.APPROACH, t, tool)
-            elif self.touched_at is not None and t >= self.touched_at + plan.ramp_s + plan.hold_s:
+            elif self.touched_at is not None and t >= self.touched_at + 2.0 * plan.ramp_s + plan.hold_s:
                 self._release_at = t
                 self._enter(Phase.RELEASE, t, tool)
         elif self.phase is Phase.RELEASE and t >= self._since + plan.retreat_m / plan.approach_speed:
@@ -80,10 +82,13 @@ class ContactPhases:
         self.set_force = self.target_force = 0.0
         if self.phase is Phase.CONTACT:
             assert self.touched_at is not None
-            rise = 1.0 if plan.ramp_s == 0.0 else min(1.0, (t - self.touched_at) / plan.ramp_s)
+            since = t - self.touched_at
+            down = since - plan.ramp_s - plan.hold_s  # after the hold the force ramps down as it rose
+            rise = 1.0 if plan.ramp_s == 0.0 else min(1.0, since / plan.ramp_s, 1.0 - down / plan.ramp_s)
             self.set_force = plan.detect_n + (plan.force - plan.detect_n) * rise
             self.target_force = self.feedback.target(self.set_force, measured)
-            return ContactSample(self.normal, self.target_force, self.friction, plan.min_force), ref
+            return (ContactSample(self.normal, self.target_force, self.friction, plan.min_force),
+                    self._moving(ref, state, np.zeros(3), t))  # the touch point: what the contact rows hold
         if self.phase is Phase.APPROACH:
             return None, self._moving(ref, state, -self.normal, t)
         if self.phase is Phase.RELEASE:

@@ -2,8 +2,8 @@
 
 Phases, in order: ``free`` (the scenario's references) until ``start_s``; ``approach``: the tool moves along the
 surface's inward normal at ``approach_speed`` until the wrist F/T sensor's normal force exceeds ``detect_n``;
-``contact``: the set force rises from the detection to ``force`` over ``ramp_s`` and is held for ``hold_s``, the tool
-held where it touched; ``release``: free motion again, the tool retreating ``retreat_m`` along the normal at
+``contact``: the set force rises from the detection to ``force`` over ``ramp_s``, is held for ``hold_s`` and falls back
+over ``ramp_s``, the tool held where it touched; ``release``: free motion again, the tool retreating ``retreat_m`` along the normal at
 ``approach_speed``; then ``free``. In contact a normal force below ``lost_n`` (hysteresis: ``lost_n`` < ``detect_n``)
 is a contact loss; the tool re-approaches until it detects the surface again. SI units; the normal is the
 surface's, as the controller believes it (the scenario's surface pose, not a campaign's drawn offset).

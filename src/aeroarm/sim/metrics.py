@@ -166,7 +166,8 @@ def contact_metrics(scenario: Scenario, a: Mapping[str, np.ndarray]) -> dict:
     released_at = float(t[released[0]]) if released.size else None
     after_touch = (t >= touched) & (t < (np.inf if released_at is None else released_at)) if touched is not None \
         else np.zeros_like(touching)
-    hold = touching & (t >= (touched or 0.0) + scenario.contact.ramp_s)
+    start = (touched or 0.0) + scenario.contact.ramp_s
+    hold = touching & (t >= start) & (t < start + scenario.contact.hold_s)
     error = measured[hold] - set_force[hold]
     tool = a["base_position"] + np.einsum("tij,tj->ti", a["rotation"], a["ee_position_base"])
     normal = np.array(scenario.surfaces[scenario.contact.surface].normal_towards(tuple(a["base_position"][0])))
@@ -288,6 +289,10 @@ def run_warnings(scenario: Scenario, robot: RobotDescription, metrics: dict, a: 
         warning = error_warning(what, time, error, getattr(health, f"warn_{key}"), unit)
         if warning is not None:
             warnings.append(warning)
+    contact = metrics.get("contact")
+    if contact is not None and contact["losses"]:
+        warnings.append(f"contact lost {contact['losses']} times ({contact['lost_time_s']:.2f} s in all), each for less "
+                        f"than health.contact_lost_after_s")
     airframe = robot.airframe
     warning = saturation_warning(time, a["thrusts"], airframe.thrust_min, airframe.thrust_max,
                                  health.warn_saturation_fraction, a.get("rotor_efficiency"))

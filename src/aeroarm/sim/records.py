@@ -156,7 +156,7 @@ class WindowMetrics(Record):
 @dataclass(frozen=True, eq=False)
 class ContactMetrics(Record):
     """How the contact plan went (docs/contact.md#metrics): forces [N] measured by the wrist sensor against the set
-    force, over the hold (after the ramp) unless named otherwise; times [s]; the tool's slip [m] along the surface
+    force, over the hold (after the ramp up, before the ramp down) unless named otherwise; times [s]; the tool's slip [m] along the surface
     during contact and the largest tangential over normal true force."""
 
     touched_at_s: float | None
