@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from aeroarm.control.contact_phases import ContactPhases, Phase
+from aeroarm.io.figures import write_figures
 from aeroarm.reference.contact_plan import ContactPlan
 from aeroarm.sim.metrics import compute_metrics
 from aeroarm.sim.runner import build, run
@@ -45,7 +46,7 @@ def test_touch_above_detect_loss_below_lost_and_the_hysteresis_between() -> None
     assert [name for _, name in phases.transitions] == ["approach", "contact", "approach", "contact"]
 
 
-def test_s11_pushes_the_wall_and_holds_the_set_force() -> None:
+def test_s11_pushes_the_wall_and_holds_the_set_force(tmp_path) -> None:
     scenario = load_scenario("s11-wall-push")
     setup = build(scenario)
     log = run(scenario, setup=setup)
@@ -58,6 +59,10 @@ def test_s11_pushes_the_wall_and_holds_the_set_force() -> None:
     phase = log.read(["contact_phase"])["contact_phase"]
     changes = [int(p) for k, p in enumerate(phase) if k == 0 or p != phase[k - 1]]
     assert changes == [0, 1, 2, 3, 0]
+    columns = log.read(None)
+    true = columns["contact_force_true"]
+    np.testing.assert_allclose(columns["contact_force_true_normal"], -true[:, 0], atol=1e-12)  # the wall's normal: -x
+    assert (tmp_path / "contact.png") in write_figures(tmp_path, columns, setup.truth)
 
 
 def test_an_approach_that_touches_nothing_ends_lost() -> None:

@@ -1,7 +1,8 @@
 """The paper's figure set from a run's arrays (matplotlib figures drawn on their own Agg canvas, PNG; pyplot and
 the user's backend are left alone, so a notebook keeps its own): tracking of base position, yaw and
 end effector (base frame), rotor thrusts, joint torques and joint angles with their limits dashed; with
-disturbances, each one's window shaded on every time axis and a figure of what the world applied.
+disturbances, each one's window shaded on every time axis and a figure of what the world applied; with a contact
+plan, its forces with the phases shaded.
 
 Series longer than ``MAX_POINTS`` samples (a 200 Hz log beyond 50 s) are drawn as their min/max band over
 consecutive buckets (:func:`plot_series`), which is what a line through every sample shows at figure resolution."""
@@ -201,6 +202,54 @@ def _priority_levels(path: Path, arrays: Mapping[str, np.ndarray], levels: Seque
     fig.savefig(path)
 
 
+PHASE_NAMES = ("approach", "contact", "release")
+"""The shaded contact phases (``contact_phase`` 1, 2, 3)."""
+
+
+def phase_windows(time: np.ndarray, phase: np.ndarray) -> list[Window]:
+    """The spans of each contact phase but free motion, as windows to shade."""
+    windows: list[Window] = []
+    changes = np.flatnonzero(np.diff(phase)) + 1
+    starts = np.concatenate([[0], changes])
+    ends = np.concatenate([changes, [len(phase)]])
+    for start, end in zip(starts, ends):
+        if phase[start] > 0:
+            windows.append((PHASE_NAMES[int(phase[start]) - 1], float(time[start]),
+                            float(time[min(end, len(time) - 1)])))
+    return windows
+
+
+def _contact(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
+    """The contact plan: the normal force set, told to the QP, measured by the wrist sensor and true (MuJoCo), and
+    the true tangential force, the phases shaded."""
+    t = arrays["time"]
+    windows = phase_windows(t, arrays["contact_phase"])
+    true = arrays["contact_force_true"]
+    normal = arrays["contact_force_true_normal"]
+    tangential = np.sqrt(np.maximum(np.einsum("ti,ti->t", true, true) - normal**2, 0.0))
+    fig, axes = new_figure(2, figsize=(8.0, 5.2), sharex=True)
+    seen: set[str] = set()
+    for ax in axes[:, 0]:
+        for label, start, stop in windows:
+            ax.axvspan(start, stop, color=f"C{PHASE_NAMES.index(label) + 6}", alpha=0.12, linewidth=0,
+                       label=None if label in seen else label)
+            seen.add(label)
+    ax = axes[0, 0]
+    plot_series(ax, t, arrays["contact_force_set"], "k", dashed=True, label="set")
+    plot_series(ax, t, arrays["contact_force_target"], "C1", label="told to the QP", linewidth=0.8)
+    plot_series(ax, t, arrays["contact_force_measured"], "C0", label="measured (wrist sensor)")
+    plot_series(ax, t, normal, "C3", label="true (MuJoCo)", linewidth=0.8)
+    ax.set_ylabel("normal force [N]")
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
+    ax = axes[1, 0]
+    plot_series(ax, t, tangential, "C2", label="true tangential")
+    ax.set_ylabel("tangential force [N]")
+    ax.set_xlabel("time [s]")
+    fig.suptitle("Contact: normal force and the tangential force the surface gives (phases shaded)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+
+
 def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotDescription,
                   windows: Sequence[Window] = (), levels: Sequence[str] = ()) -> list[Path]:
     """Write the figure set into ``out_dir`` (plus the estimation errors when the run had sensing, the
@@ -232,6 +281,9 @@ def write_figures(out_dir: Path, arrays: Mapping[str, np.ndarray], robot: RobotD
         if "disturbance_force_base" in arrays:
             paths["disturbances"] = out_dir / "disturbances.png"
             _disturbances(paths["disturbances"], arrays, windows)
+        if "contact_phase" in arrays:
+            paths["contact"] = out_dir / "contact.png"
+            _contact(paths["contact"], arrays)
         if "hqp_residual" in arrays:
             paths["priority_levels"] = out_dir / "priority_levels.png"
             _priority_levels(paths["priority_levels"], arrays, levels, windows)

@@ -159,6 +159,7 @@ PHASE_COLUMNS = {
     "contact_force_target": "the normal force the QP was told to apply after the force PI [N] (0 outside contact)",
     "contact_force_measured": "the wrist F/T sensor's normal force n . f (world) the phases saw [N]",
     "contact_force_true": "the force the surfaces apply to the tool, world [N] (MuJoCo's, the sensor's true reading)",
+    "contact_force_true_normal": "its normal component n . f [N]",
 }
 """Logged per control step when the scenario has a contact plan."""
 CONTACT_COLUMNS = {
@@ -361,6 +362,7 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
                 row |= {"contact_phase": int(phases.phase), "contact_force_set": phases.set_force,
                         "contact_force_target": phases.target_force, "contact_force_measured": measured,
                         "contact_force_true": truth.ee_rotation @ row["contact_wrench_tool"][:3]}
+                row["contact_force_true_normal"] = float(phases.normal @ row["contact_force_true"])
             if sensing is not None:
                 row |= estimate_columns(estimate, sensing)
             if world.effects:
