@@ -4,6 +4,8 @@ that touches nothing."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -59,6 +61,9 @@ def test_s11_pushes_the_wall_and_holds_the_set_force(tmp_path) -> None:
     phase = log.read(["contact_phase"])["contact_phase"]
     changes = [int(p) for k, p in enumerate(phase) if k == 0 or p != phase[k - 1]]
     assert changes == [0, 1, 2, 3, 0]
+    transitions = json.loads(log.steps.attrs["contact_transitions"])  # written with the log, with their times
+    assert [name for _, name in transitions] == ["approach", "contact", "release", "free"]
+    assert transitions[1][0] == pytest.approx(contact.touched_at_s) and transitions[0][0] == scenario.contact.start_s
     columns = log.read(None)
     true = columns["contact_force_true"]
     np.testing.assert_allclose(columns["contact_force_true_normal"], -true[:, 0], atol=1e-12)  # the wall's normal: -x

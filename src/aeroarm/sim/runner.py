@@ -268,13 +268,16 @@ def run(scenario: Scenario, log_path: Path | None = None, progress: Callable[[fl
     steps.descriptions.update({**STEP_COLUMNS, **getattr(controller, "columns", {}), **world.described,
                                **(ESTIMATE_COLUMNS if scenario.sensing.enabled else {})})
     log = RunLog(steps, controller.name, kind)
+    phases = contact_phases(scenario, setup)
     start = time.perf_counter()
     try:
         with np.errstate(all="ignore"), warnings_reported():  # a blow-up is detected and reported, not printed
-            _simulate(scenario, setup, plant, controller, log, progress, world)
+            _simulate(scenario, setup, plant, controller, log, progress, world, phases)
     finally:
         log.wall_time_s = time.perf_counter() - start
         steps.attrs.update(status=log.status.value, cause=log.cause, **controller.attrs)
+        if phases is not None:  # [[time (s), phase], ...] of every change of the contact plan's phase
+            steps.attrs["contact_transitions"] = json.dumps([[round(t, 6), name] for t, name in phases.transitions])
         steps.close()
     return log
 
@@ -291,7 +294,7 @@ def _conditions(told: Told) -> Conditions:
 
 
 def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: Controller, log: RunLog,
-              progress: Callable[[float], None] | None, world: World) -> None:
+              progress: Callable[[float], None] | None, world: World, phases: ContactPhases | None) -> None:
     """The multi-rate loop; sets ``log.status`` and ``log.cause`` when it stops early."""
     # At rest means hovering before t = 0: the held command (and the rotor-lag state) balance the true gravity.
     truth = plant.reset(setup.initial, *setup.hover)
@@ -312,7 +315,6 @@ def _simulate(scenario: Scenario, setup: Setup, plant: MujocoPlant, controller: 
     wrist = ForceTorqueSensor(scenario.sensing.force_torque, rng(scenario.seed, "force_torque")) \
         if scenario.surfaces else None
     wrist_every = scenario.ticks_per(scenario.sensing.force_torque.rate_hz) if wrist is not None else 0
-    phases = contact_phases(scenario, setup)
     n_ticks = int(round(scenario.duration_s * scenario.tick_hz))
     per_tick = scenario.physics_steps_per_tick
     reference = SampledReference(setup.reference, scenario.tick_hz, control_every, n_ticks // control_every)
