@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from aeroarm.experiments.compare import controller_types, scenarios_per_controller
+
 pytestmark = pytest.mark.slow  # closed-loop runs, subprocesses or renders: not in `-m "not slow"`
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,3 +63,13 @@ def test_the_api_example_runs(tmp_path: Path) -> None:
     assert lines[1].startswith("geometric") and " ok " in lines[1]
     metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
     assert metrics["controller"]["name"] == "wbc-qp (tuned)" and metrics["duration_s"] == 6.0
+
+
+
+def test_a_contact_scenario_compares_the_controllers_with_a_contact_mode() -> None:
+    # by default every type; with a contact plan the whole-body ones (the geometric baseline has no contact mode),
+    # which then run the scenario as it is
+    assert "geometric" in controller_types(None) and "geometric" not in controller_types(None, contact=True)
+    scenarios = scenarios_per_controller("s11-wall-push", controller_types(None, contact=True), [])
+    assert set(scenarios) == {"wbc-qp", "wbc-unconstrained", "wbc-hqp"}
+    assert all(s.controller.contact is not None and s.controller.label == "paper" for s in scenarios.values())

@@ -273,12 +273,13 @@ def _campaign_lines(name: str) -> Iterator[Callable[[dict, int, int], None]]:
 def _compare(args: argparse.Namespace) -> int:
     from aeroarm.experiments.compare import controller_types, run_comparison, scenarios_per_controller, write_report
     from aeroarm.io.run_dir import check_output_directory, staged_directory
-    from aeroarm.sim.scenario import disturbance_windows
+    from aeroarm.sim.scenario import disturbance_windows, load_scenario
 
     overrides = list(args.set or [])
     if args.seed is not None:
         overrides.append(f"seed={args.seed}")
-    scenarios = scenarios_per_controller(args.scenario, controller_types(args.controllers), overrides)
+    contact = load_scenario(args.scenario, overrides).contact is not None
+    scenarios = scenarios_per_controller(args.scenario, controller_types(args.controllers, contact), overrides)
     first = next(iter(scenarios.values()))
     name = first.name
     out = check_output_directory(_out_path(args.out, Path("runs") / f"compare-{name}"), "compare")

@@ -207,10 +207,10 @@ class ControllerConfig(BaseModel):
 
     @property
     def label(self) -> str:
-        """The profile's name, with ", modified" when a field the profile sets was changed (integral and solver
-        are choices of their own)."""
+        """The profile's name, with ", modified" when a field the profile sets was changed (integral, solver,
+        priorities and the contact mode are choices of their own)."""
         pure = ControllerConfig(type=self.type, profile=self.profile, integral=self.integral, solver=self.solver,
-                                priorities=self.priorities)
+                                priorities=self.priorities, contact=self.contact)
         return self.profile if pure == self else f"{self.profile}, modified"
 
     joint_margin_field: ClassVar[str] = "controller.joint_limits.margin_rad"

@@ -12,6 +12,7 @@ import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from aeroarm.control.config import ControllerConfig
 from aeroarm.control.spec import CONFIGS, CONTROLLER_TYPES
 from aeroarm.errors import InputError
 from aeroarm.experiments.execution import checked_jobs, run_jobs
@@ -23,10 +24,11 @@ from aeroarm.sim.records import RunMetrics
 from aeroarm.sim.scenario import Scenario, load_scenario, scenario_tree
 
 
-def controller_types(text: str | None) -> list[str]:
-    """The ``--controllers`` list (comma-separated; all types when not given), each a known type, no repeats."""
+def controller_types(text: str | None, contact: bool = False) -> list[str]:
+    """The ``--controllers`` list (comma-separated), each a known type, no repeats; when not given, all types, or with
+    a scenario that has a contact plan (``contact``) the types with a contact mode (the whole-body controllers)."""
     if text is None:
-        return list(CONTROLLER_TYPES)
+        return [kind for kind in CONTROLLER_TYPES if not contact or CONFIGS[kind] is ControllerConfig]
     names = [name.strip() for name in text.split(",") if name.strip()]
     unknown = [name for name in names if name not in CONFIGS]
     if unknown or not names or len(set(names)) != len(names):
