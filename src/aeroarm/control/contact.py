@@ -67,9 +67,6 @@ class ForceFeedback:
         self.kp, self.ki, self.dt, self.limit = kp, ki, dt, limit
         self.integral = 0.0
 
-    def reset(self) -> None:
-        self.integral = 0.0
-
     def target(self, desired: float, measured: float) -> float:
         """f* [N] for the desired and the measured normal force [N] of this step."""
         error = desired - measured

@@ -7,7 +7,7 @@ from functools import cached_property
 
 import numpy as np
 
-from aeroarm.control.contact import ContactSample, tool_jacobian
+from aeroarm.control.contact import ContactSample
 from aeroarm.control.controller import ActuatorLimits
 from aeroarm.control.limits.thrust import rotor_thrust_map
 from aeroarm.control.limits.wrench import AffineForce
@@ -26,7 +26,7 @@ class StepInputs:
 
     The QP's decision vector is x = [nu_dot; lambda; f_c]: lambda (``n_redundant`` = N - 4 entries, none on a
     quadrotor) moves the rotor thrusts along the allocation's null space (docs/controller.md#redundant-rotors);
-    f_c (``n_contact`` = 3 entries in contact, none otherwise) is the force the surface applies to the tool, world
+    f_c (3 entries in contact, none otherwise) is the force the surface applies to the tool, world
     frame (:mod:`aeroarm.control.contact`); then u = M nu_dot + h - J_c^T f_c. Tasks and limits that do not
     involve the trailing entries return rows over the leading ones only."""
 
@@ -40,6 +40,9 @@ class StepInputs:
     integral."""
     contact: ContactSample | None = None
     """The contact this step is in, or None (free motion)."""
+    tool: tuple[Matrix, Vector] | None = None
+    """In contact, (J_c, drift) of the tool point, world (:func:`~aeroarm.control.contact.tool_jacobian`, computed
+    once per step by the controller, which also releases the integral along J_c); None in free motion."""
 
     @cached_property
     def thrust_map(self) -> Matrix:
@@ -51,28 +54,22 @@ class StepInputs:
         return self.actuators.allocation.null_space.shape[1]
 
     @property
-    def n_contact(self) -> int:
-        return 0 if self.contact is None else 3
-
-    @property
     def contact_offset(self) -> int:
         """Where f_c starts in x."""
         return self.state.nu.size + self.n_redundant
 
-    @cached_property
-    def tool(self) -> tuple[Matrix, Vector]:
-        """(J_c, drift) of the tool point, world (:func:`~aeroarm.control.contact.tool_jacobian`)."""
-        return tool_jacobian(self.state, self.terms)
-
-    def force_rows(self, selector: Matrix, null: Matrix | None = None) -> tuple[Matrix, Vector]:
-        """(A, b) with ``selector @ u = A x + b`` over nu_dot, then the lambda columns ``null`` (what they add to the
-        selected quantity: the rotor thrusts' null space; zeros when not given), then in contact f_c's."""
-        a, b = self.force.rows(selector)
+    def force_rows(self, selector: Matrix | slice, null: Matrix | None = None) -> tuple[Matrix, Vector]:
+        """(A, b) with ``selector @ u = A x + b`` (a slice selects entries of u) over nu_dot, then the lambda columns
+        ``null`` (what they add to the selected quantity: the rotor thrusts' null space; zeros when not given), then
+        in contact f_c's."""
+        picked = isinstance(selector, slice)
+        a, b = (self.force.mass[selector], self.force.bias[selector]) if picked else self.force.rows(selector)
         blocks = [a]
         if null is not None:
             blocks.append(null)
-        elif self.contact is not None and self.n_redundant:
+        elif self.tool is not None and self.n_redundant:
             blocks.append(np.zeros((a.shape[0], self.n_redundant)))
-        if self.contact is not None:
-            blocks.append(-selector @ self.tool[0].T)
+        if self.tool is not None:
+            transposed = self.tool[0].T
+            blocks.append(-transposed[selector] if picked else -selector @ transposed)
         return (np.hstack(blocks) if len(blocks) > 1 else a), b

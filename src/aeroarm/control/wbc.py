@@ -67,8 +67,8 @@ class WholeBodyController:
         self.clip = clip
         self.observer = observer
         self.contact: ContactSample | None = None
-        self._touches = any(limit.name == "contact" for limit in self.limits)
         """The contact of the next steps (:meth:`engage`); None in free motion."""
+        self._touches = any(limit.name == "contact" for limit in self.limits)
         self.priorities = None if priorities is None else tuple(tuple(level) for level in priorities)
         """The task levels of a strict hierarchy (``wbc-hqp``), strictest first; None: one weighted objective."""
         self.cascade = None if priorities is None else CascadeSolver(solver.name, level_damping)
@@ -138,16 +138,17 @@ class WholeBodyController:
         terms = self.model.evaluate(state)
         bias = terms.coriolis @ state.nu + terms.gravity
         s = integral_force = np.zeros_like(state.nu)
+        tool = None if self.contact is None else tool_jacobian(state, terms)
         if self.integral is not None:
-            if self.contact is not None:  # no integral along the tool's constrained motion
-                self.integral.release_along(state.nu, terms.mass, tool_jacobian(state, terms)[0])
+            if tool is not None:  # no integral along the tool's constrained motion
+                self.integral.release_along(state.nu, terms.mass, tool[0])
             s, integral_force = self.integral.force(state.nu, terms.mass, terms.coriolis)
             bias = bias + integral_force
         if self.observer is not None:  # bias is this step's own array
             self.observer.update(state.nu, terms)
             bias -= self.observer.generalised_force(terms, state.rotation)
         inputs = StepInputs(state, terms, AffineForce(terms.mass, bias, state.rotation), ref, self.actuators,
-                            integral_force, self.contact)
+                            integral_force, self.contact, tool)
         tasks = tuple(task.objective(inputs) for task in self.tasks)
         problem = QPProblem.assemble(
             [(term.hessian, term.gradient) for term in tasks],

@@ -5,8 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from aeroarm.control.limits.wrench import box_rows
 from aeroarm.conventions import JOINTS, Matrix, Vector
 
@@ -24,9 +22,5 @@ class JointTorqueLimit:
     relaxable: bool = False
 
     def rows(self, inputs: StepInputs) -> tuple[Matrix, Vector]:
-        force = inputs.force  # S_M u = M[JOINTS] nu_dot + h[JOINTS] (S_M selects rows)
-        if inputs.contact is None:
-            a, b = force.mass[JOINTS], force.bias[JOINTS]
-        else:
-            a, b = inputs.force_rows(np.eye(force.bias.size)[JOINTS])
+        a, b = inputs.force_rows(JOINTS)  # S_M u = M[JOINTS] nu_dot + h[JOINTS] (- J_c^T[JOINTS] f_c in contact)
         return box_rows(a, b, -self.torque_max, self.torque_max)

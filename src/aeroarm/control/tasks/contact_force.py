@@ -11,7 +11,7 @@ import numpy as np
 
 from aeroarm.control.contact import tangent_basis
 from aeroarm.control.step_inputs import StepInputs
-from aeroarm.control.tasks.rows import TaskObjective
+from aeroarm.control.tasks.rows import TaskObjective, TaskRows
 
 
 @dataclass(frozen=True)
@@ -32,5 +32,5 @@ class ContactForceTask:
         jacobian[1:, offset:] = tangent_basis(contact.normal)
         target = np.array([contact.force, 0.0, 0.0])
         weight = np.array([self.weight, self.tangential_weight, self.tangential_weight])
-        weighted = weight[:, None] * jacobian
-        return TaskObjective(self.name, jacobian.T @ weighted, -weighted.T @ target, None)
+        rows = TaskRows(self.name, jacobian, np.zeros(3), target, weight, np.zeros(3))
+        return rows.objective()._replace(error=None)  # the planned force is logged after the solve
